@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.25)
+project(flowarrest VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FLOWARREST_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(FLOWARREST_TESTS "Build the tests" ON)
+option(FLOWARREST_BENCH "Build the benchmark driver" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(FLOWARREST_NATIVE)
+  add_compile_options($<$<CONFIG:Release>:-march=native>)
+endif()
+
+add_subdirectory(src)
+add_subdirectory(app)
+if(FLOWARREST_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FLOWARREST_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,96 @@
+// Hookean spring-dashpot contact with Coulomb friction and a tangential spring (Silbert et al.
+// 2001), with the semantics of LAMMPS pair gran/hooke/history. This is the reference example of
+// a contact model: a model is a small value holding its parameters whose evaluate() takes an
+// immutable ContactGeometry and the pair's history and returns the force and torques.
+//
+// Equations (physics.md "Contact model"), for spheres i, j with r_ij = r_i - r_j, n = r_ij / r,
+// overlap delta = R_i + R_j - r > 0 and m_eff = m_i m_j / (m_i + m_j):
+//   normal:      F_n = (kn delta - m_eff gamma_n v_n) n,            v_n = v_ij . n
+//   sliding:     w = v_t - (R_i omega_i + R_j omega_j) x n,         v_t = v_ij - v_n n
+//   history:     xi += w dt, then xi -= (xi . n) n   (rotates the spring into the tangent plane)
+//   tangential:  F_t = -kt xi - m_eff gamma_t w, capped at mu_s |kn delta - m_eff gamma_n v_n|;
+//                when capped, xi is reset so that -kt xi - m_eff gamma_t w equals the capped force
+//   torques:     T_i = -R_i n x F_t, T_j = -R_j n x F_t; the force on j is -(F_n + F_t).
+#pragma once
+
+#include <cmath>
+
+#include "core/types.hpp"
+
+namespace flowarrest {
+
+struct ContactGeometry {
+  Vec3 r_ij;  // r_i - r_j, nearest image
+  double r_sq;
+  double radius_i, radius_j;
+  double m_eff;
+  Vec3 v_ij;  // v_i - v_j
+  Vec3 omega_i, omega_j;
+};
+
+struct ContactForce {
+  Vec3 force_on_i;  // F_n + F_t; the force on j is its negative
+  Vec3 torque_i;
+  Vec3 torque_j;
+  double normal_magnitude;  // kn delta - m_eff gamma_n v_n (negative when damping pulls)
+  double elastic_energy;    // kn delta^2 / 2 + kt |xi|^2 / 2, after the history update
+};
+
+struct HookeHistory {
+  double kn = 1.0;
+  double kt = 1.0;
+  double gamma_n = 0.5;  // rate, multiplied by m_eff
+  double gamma_t = 0.25;
+  double mu_s = 1.0;
+  // LAMMPS' limit_damping: a normal force that damping would make attractive is set to zero.
+  bool limit_damping = false;
+
+  // Whether the pair is in contact at squared distance r_sq.
+  static bool touching(double r_sq, double radius_i, double radius_j) {
+    const double contact = radius_i + radius_j;
+    return r_sq < contact * contact;
+  }
+
+  // Force for a touching pair. With update_history false the spring xi is read but not advanced
+  // (LAMMPS' setup force evaluation at step 0 works so).
+  ContactForce evaluate(const ContactGeometry& g, Vec3& xi, bool update_history, double dt) const {
+    const double r = std::sqrt(g.r_sq);
+    const double r_inv = 1.0 / r;
+    const Vec3 n = g.r_ij * r_inv;
+    const double overlap = g.radius_i + g.radius_j - r;
+
+    const double v_n = g.v_ij.dot(n);
+    const Vec3 v_t = g.v_ij - v_n * n;
+    const Vec3 rolling = g.radius_i * g.omega_i + g.radius_j * g.omega_j;
+    const Vec3 w = v_t - rolling.cross(n);
+
+    double normal = kn * overlap - g.m_eff * gamma_n * v_n;
+    if (limit_damping && normal < 0.0) normal = 0.0;
+
+    if (update_history) {
+      xi += w * dt;
+      xi -= xi.dot(n) * n;
+    }
+    Vec3 f_t = -kt * xi - g.m_eff * gamma_t * w;
+    const double f_t_mag = f_t.norm();
+    const double limit = mu_s * std::abs(normal);
+    if (f_t_mag > limit) {
+      if (xi.x() != 0.0 || xi.y() != 0.0 || xi.z() != 0.0) {
+        const double scale = limit / f_t_mag;
+        const Vec3 damping_part = g.m_eff * gamma_t * w / kt;
+        xi = scale * (xi + damping_part) - damping_part;
+        f_t *= scale;
+      } else {
+        // As LAMMPS: a contact with no spring yet (first touch at setup) whose damping alone
+        // exceeds the Coulomb limit carries no tangential force.
+        f_t.setZero();
+      }
+    }
+
+    const Vec3 n_cross_ft = n.cross(f_t);
+    return ContactForce{normal * n + f_t, -g.radius_i * n_cross_ft, -g.radius_j * n_cross_ft,
+                        normal, 0.5 * kn * overlap * overlap + 0.5 * kt * xi.squaredNorm()};
+  }
+};
+
+}  // namespace flowarrest

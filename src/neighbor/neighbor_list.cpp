@@ -1,0 +1,143 @@
+#include "neighbor/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "core/errors.hpp"
+
+namespace flowarrest {
+
+NeighborList::NeighborList(double skin) : skin_(skin) {
+  if (!(skin >= 0.0) || !std::isfinite(skin)) {
+    throw InputError("skin", std::to_string(skin), "must be non-negative and finite");
+  }
+}
+
+void NeighborList::build(const Box& box, Particles& particles) {
+  const std::size_t n = particles.size();
+  max_contact_ = particles.max_diameter();
+  const double cutoff = max_contact_ + skin_;
+  const Vec3 widths = box.perpendicular_widths();
+  if (widths.minCoeff() < 2.0 * cutoff) {
+    throw SimulationError("neighbor list: the cell is " + std::to_string(widths.minCoeff()) +
+                          " thick, less than twice the list cutoff " + std::to_string(cutoff));
+  }
+  std::swap(previous_, list_);
+  built_positions_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    box.wrap(particles.position[i], particles.image[i]);
+    built_positions_[i] = box.fractional(particles.position[i]);
+  }
+  built_h_inv_ = box.h_inv();
+
+  IVec3 bins;
+  for (int k = 0; k < 3; ++k) {
+    // Cap the bin count so that a very dilute gas does not allocate a huge grid.
+    bins[k] = static_cast<int>(std::min(widths[k] / cutoff, 512.0));
+  }
+  if (bins.minCoeff() >= 3) {
+    build_binned(box, particles, bins);
+  } else {
+    build_all_pairs(box, particles);
+  }
+  ++builds_;
+}
+
+void NeighborList::build_binned(const Box& box, const Particles& particles, const IVec3& bins) {
+  const std::size_t n = particles.size();
+  const std::size_t bin_count = static_cast<std::size_t>(bins.x()) * bins.y() * bins.z();
+  auto bin_coordinate = [](double s, int count) {
+    return std::min(static_cast<int>(s * count), count - 1);
+  };
+  auto bin_index = [&bins](int a, int b, int c) {
+    return (static_cast<std::size_t>(a) * bins.y() + b) * bins.z() + c;
+  };
+
+  // Counting sort of the particles into bins.
+  bin_of_.resize(n);
+  bin_start_.assign(bin_count + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& s = built_positions_[i];
+    bin_of_[i] = static_cast<std::uint32_t>(bin_index(bin_coordinate(s.x(), bins.x()),
+                                                      bin_coordinate(s.y(), bins.y()),
+                                                      bin_coordinate(s.z(), bins.z())));
+    ++bin_start_[bin_of_[i] + 1];
+  }
+  for (std::size_t b = 0; b < bin_count; ++b) bin_start_[b + 1] += bin_start_[b];
+  bin_members_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(bin_start_.begin(), bin_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) bin_members_[fill[bin_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+
+  const auto shifts = image_shifts(box);
+  list_.row_start.assign(n + 1, 0);
+  list_.partner.clear();
+  list_.image.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& s = built_positions_[i];
+    const int bi[3] = {bin_coordinate(s.x(), bins.x()), bin_coordinate(s.y(), bins.y()),
+                       bin_coordinate(s.z(), bins.z())};
+    const Vec3& ri = particles.position[i];
+    for (int da = -1; da <= 1; ++da) {
+      for (int db = -1; db <= 1; ++db) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int c[3] = {bi[0] + da, bi[1] + db, bi[2] + dc};
+          IVec3 image;
+          int wrapped[3];
+          for (int k = 0; k < 3; ++k) {
+            image[k] = c[k] < 0 ? -1 : (c[k] >= bins[k] ? 1 : 0);
+            wrapped[k] = c[k] - image[k] * bins[k];
+          }
+          const std::uint8_t code = code_of_image(image);
+          const std::size_t b = bin_index(wrapped[0], wrapped[1], wrapped[2]);
+          for (std::uint32_t m = bin_start_[b]; m < bin_start_[b + 1]; ++m) {
+            const std::uint32_t j = bin_members_[m];
+            if (j <= i) continue;
+            const double reach = particles.radius[i] + particles.radius[j] + skin_;
+            if ((ri - particles.position[j] - shifts[code]).squaredNorm() < reach * reach) {
+              list_.partner.push_back(j);
+              list_.image.push_back(code);
+            }
+          }
+        }
+      }
+    }
+    list_.row_start[i + 1] = static_cast<std::uint32_t>(list_.partner.size());
+  }
+}
+
+void NeighborList::build_all_pairs(const Box& box, const Particles& particles) {
+  const std::size_t n = particles.size();
+  const auto shifts = image_shifts(box);
+  list_.row_start.assign(n + 1, 0);
+  list_.partner.clear();
+  list_.image.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double reach = particles.radius[i] + particles.radius[j] + skin_;
+      const Vec3 dr = particles.position[i] - particles.position[j];
+      for (int code = 0; code < image_codes; ++code) {
+        if ((dr - shifts[code]).squaredNorm() < reach * reach) {
+          list_.partner.push_back(static_cast<std::uint32_t>(j));
+          list_.image.push_back(static_cast<std::uint8_t>(code));
+        }
+      }
+    }
+    list_.row_start[i + 1] = static_cast<std::uint32_t>(list_.partner.size());
+  }
+}
+
+bool NeighborList::needs_rebuild(const Box& box, const Particles& particles) const {
+  if (builds_ == 0 || built_positions_.size() != particles.size()) return true;
+  const double deformation = (box.h() * built_h_inv_ - Mat3::Identity()).norm();
+  double max_sq = 0.0;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    max_sq = std::max(max_sq, (particles.position[i] - box.cartesian(built_positions_[i])).squaredNorm());
+  }
+  return 2.0 * std::sqrt(max_sq) + deformation * (max_contact_ + skin_) >= skin_;
+}
+
+}  // namespace flowarrest

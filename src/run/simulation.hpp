@@ -1,0 +1,67 @@
+// One simulation: the state, the neighbour list shared by everything that needs pairs, the
+// contact model and the integrator, and the step loop.
+#pragma once
+
+#include <cstdint>
+
+#include "box/box.hpp"
+#include "contact/contact_history.hpp"
+#include "contact/hooke_history.hpp"
+#include "contact/pair_forces.hpp"
+#include "core/phase_timer.hpp"
+#include "integrate/velocity_verlet.hpp"
+#include "neighbor/neighbor_list.hpp"
+#include "particles/particles.hpp"
+
+namespace flowarrest {
+
+struct State {
+  Box box;
+  Particles particles;
+  std::uint64_t step = 0;
+};
+
+struct SimulationSpec {
+  HookeHistory contact;
+  double dt = 0.02;
+  double skin = 0.3;
+};
+
+class Simulation {
+ public:
+  Simulation(State state, const SimulationSpec& spec);
+
+  // Builds the neighbour list and computes the forces of the initial state without advancing the
+  // tangential springs (as LAMMPS' setup does), so that step() can start its first half kick.
+  void setup();
+  void step();
+  void run(std::uint64_t steps);
+
+  // Deforms the cell by hand, H -> F H, carrying the spheres with it (r -> o + F (r - o)); the
+  // velocities are left alone. F must keep H upper triangular. Used by compaction and tests.
+  void deform(const Mat3& deformation);
+
+  const State& state() const { return state_; }
+  const SimulationSpec& spec() const { return spec_; }
+  const NeighborList& neighbors() const { return neighbors_; }
+  const ContactHistory& history() const { return history_; }
+  const ContactSums& contact_sums() const { return sums_; }
+  const PhaseTimers& timers() const { return timers_; }
+
+ private:
+  void update_neighbors();
+  void rebuild_neighbors();
+  void compute_forces(bool update_history);
+
+  State state_;
+  SimulationSpec spec_;
+  // The contacts' tangential springs start at zero, as after LAMMPS' read_data.
+  ContactHistory history_;
+  NeighborList neighbors_;
+  VelocityVerlet integrator_;
+  ContactSums sums_;
+  PhaseTimers timers_;
+  bool ready_ = false;
+};
+
+}  // namespace flowarrest

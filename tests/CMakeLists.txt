@@ -1,0 +1,16 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# flowarrest_test(NAME LABEL SOURCES...): one GoogleTest executable whose tests carry LABEL
+# (unit, validation or lammps) so that `ctest -L` / `ctest -LE` can select them.
+function(flowarrest_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE flowarrest_engine GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    FLOWARREST_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(unit)
+add_subdirectory(validation)
+add_subdirectory(lammps)

@@ -1,0 +1,1 @@
+# tests of this folder are added by flowarrest_test(); see ../CMakeLists.txt
