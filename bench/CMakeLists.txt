@@ -1,1 +1,6 @@
+# Benchmark programs (built when FLOWARREST_BENCH=ON); run_benchmark.sh drives them and LAMMPS.
+add_executable(flowarrest_make_dense make_dense.cpp)
+target_link_libraries(flowarrest_make_dense PRIVATE flowarrest_engine CLI11::CLI11)
 
+add_executable(flowarrest_bench bench.cpp)
+target_link_libraries(flowarrest_bench PRIVATE flowarrest_engine CLI11::CLI11)

@@ -2,6 +2,7 @@ add_library(flowarrest_engine
   box/box.cpp
   particles/particles.cpp
   particles/initial_state.cpp
+  particles/spatial_sort.cpp
   neighbor/neighbor_list.cpp
   contact/contact_history.cpp
   integrate/velocity_verlet.cpp

@@ -1,5 +1,6 @@
 #include "box/box.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -53,11 +54,20 @@ void Box::wrap(Vec3& r, IVec3& image) const {
 Vec3 Box::minimum_image(const Vec3& dr) const {
   const Vec3 s = h_inv_ * dr;
   const Vec3 nearest = dr - h_ * s.array().round().matrix();
+  // The shortest image v = nearest - H m has |(H^-1 v)_k| <= |v| / w_k <= |nearest| / w_k (w_k the
+  // perpendicular widths, 1 / |row k of H^-1|), and |(H^-1 nearest)_k| <= 1/2, so
+  // |m_k| <= 1/2 + |nearest| / w_k. Usually that is 1 or less; in a strongly tilted cell with
+  // unequal lengths it is more, and the 27 neighbours of the rounded image would miss it.
+  const double length = nearest.norm();
+  int reach[3];
+  for (int k = 0; k < 3; ++k) {
+    reach[k] = std::max(1, static_cast<int>(0.5 + length * h_inv_.row(k).norm() + 1e-9));
+  }
   Vec3 best = nearest;
   double best_sq = nearest.squaredNorm();
-  for (int i = -1; i <= 1; ++i) {
-    for (int j = -1; j <= 1; ++j) {
-      for (int k = -1; k <= 1; ++k) {
+  for (int i = -reach[0]; i <= reach[0]; ++i) {
+    for (int j = -reach[1]; j <= reach[1]; ++j) {
+      for (int k = -reach[2]; k <= reach[2]; ++k) {
         const Vec3 candidate = nearest - image_shift(IVec3(i, j, k));
         const double sq = candidate.squaredNorm();
         if (sq < best_sq) {

@@ -39,7 +39,8 @@ class Box {
 
   // The shortest of the periodic images of the separation dr. Rounding the fractional
   // coordinates gives a nearby image only; for a tilted cell the shortest one can be a
-  // neighbour of it, so the 27 candidates around the rounded image are compared.
+  // neighbour of it (or, with unequal lengths, further away), so all candidates around the
+  // rounded image that could be shorter are compared: 27 in a cell of moderate shape.
   Vec3 minimum_image(const Vec3& dr) const;
 
   // Distances between opposite faces: the largest sphere that fits has this diameter.

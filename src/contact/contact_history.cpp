@@ -1,34 +1,57 @@
 #include "contact/contact_history.hpp"
 
-#include <cassert>
+#include <algorithm>
 
 namespace flowarrest {
+namespace {
+
+bool is_zero(const Vec3& v) { return v.x() == 0.0 && v.y() == 0.0 && v.z() == 0.0; }
+
+}  // namespace
 
 void ContactHistory::carry_over(const PairList& old_list, const PairList& new_list,
-                                const Particles& particles) {
-  scratch_.assign(new_list.pairs(), Vec3::Zero());
-  const std::size_t rows = std::min(old_list.rows(), new_list.rows());
-  for (std::size_t i = 0; i < rows; ++i) {
-    const std::uint32_t new_begin = new_list.row_start[i], new_end = new_list.row_start[i + 1];
-    for (std::uint32_t o = old_list.row_start[i]; o < old_list.row_start[i + 1]; ++o) {
-      const Vec3& xi = xi_[o];
-      if (xi.x() == 0.0 && xi.y() == 0.0 && xi.z() == 0.0) continue;
-      const std::int64_t partner_id = particles.id[old_list.partner[o]];
-      for (std::uint32_t s = new_begin; s < new_end; ++s) {
-        if (particles.id[new_list.partner[s]] == partner_id) {
-          scratch_[s] = xi;
-          break;
+                                const std::vector<std::uint32_t>& new_index_of_old) {
+  auto now = [&](std::uint32_t old_index) {
+    return new_index_of_old.empty() ? old_index : new_index_of_old[old_index];
+  };
+  // Bucket the springs of the old list by the row (lower current index) that lists them now.
+  const std::size_t rows = new_list.rows();
+  bucket_start_.assign(rows + 2, 0);
+  auto for_each_spring = [&](auto&& visit) {
+    for (std::size_t i = 0; i < old_list.rows(); ++i) {
+      for (std::uint32_t s = old_list.row_start[i]; s < old_list.row_start[i + 1]; ++s) {
+        if (is_zero(xi_[s])) continue;
+        const std::uint32_t a = now(static_cast<std::uint32_t>(i)), b = now(old_list.partner[s]);
+        if (a < b) {
+          visit(a, b, xi_[s]);
+        } else {
+          visit(b, a, Vec3(-xi_[s]));
         }
       }
     }
+  };
+  for_each_spring([&](std::uint32_t row, std::uint32_t, const Vec3&) { ++bucket_start_[row + 2]; });
+  for (std::size_t r = 2; r < bucket_start_.size(); ++r) bucket_start_[r] += bucket_start_[r - 1];
+  carried_.resize(bucket_start_.back());
+  for_each_spring([&](std::uint32_t row, std::uint32_t partner, const Vec3& xi) {
+    carried_[bucket_start_[row + 1]++] = Carried{partner, xi};
+  });
+
+  next_.assign(new_list.pairs(), Vec3::Zero());
+  for (std::size_t i = 0; i < rows; ++i) {
+    for (std::uint32_t c = bucket_start_[i]; c < bucket_start_[i + 1]; ++c) {
+      const auto end = new_list.partner.begin() + new_list.row_start[i + 1];
+      const auto found =
+          std::find(new_list.partner.begin() + new_list.row_start[i], end, carried_[c].partner);
+      // A touching pair is always within the list cutoff, so it is always found.
+      if (found != end) next_[found - new_list.partner.begin()] = carried_[c].xi;
+    }
   }
-  xi_.swap(scratch_);
+  xi_.swap(next_);
 }
 
 std::size_t ContactHistory::nonzero() const {
-  std::size_t count = 0;
-  for (const Vec3& xi : xi_) count += (xi.x() != 0.0 || xi.y() != 0.0 || xi.z() != 0.0);
-  return count;
+  return static_cast<std::size_t>(std::count_if(xi_.begin(), xi_.end(), [](const Vec3& v) { return !is_zero(v); }));
 }
 
 }  // namespace flowarrest

@@ -1,17 +1,16 @@
 // The tangential spring of every listed pair, kept across neighbour-list rebuilds.
 //
 // A contact's history is identified by its pair of particle ids. For speed it is stored in a slot
-// parallel to the pair list; when the list is rebuilt, carry_over() finds each pair of the new
-// list in the old one by ids, so no history is lost or attached to the wrong pair. Particles keep
-// their index for the whole run, so a pair's ids and the row it is listed in (the lower index)
-// never change between builds.
+// parallel to the pair list; when the list is rebuilt (and the particles possibly reordered in
+// memory), carry_over() finds each touching pair of the old list in the new one by its particles,
+// so no history is lost or attached to the wrong pair.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "core/types.hpp"
 #include "neighbor/pair_list.hpp"
-#include "particles/particles.hpp"
 
 namespace flowarrest {
 
@@ -20,15 +19,25 @@ class ContactHistory {
   std::vector<Vec3>& slots() { return xi_; }
   const std::vector<Vec3>& slots() const { return xi_; }
 
-  // Moves the histories listed in `old_list` to the slots of `new_list`; pairs new to the list
-  // start at zero, pairs that left it are dropped (they were not in contact: their history is 0).
-  void carry_over(const PairList& old_list, const PairList& new_list, const Particles& particles);
+  // Moves the histories of `old_list` to the slots of `new_list`. new_index_of_old maps a
+  // particle's index at the old build to its index now (empty: the particles were not
+  // reordered). A pair listed as (j, i) after having been (i, j) gets -xi, since the spring is
+  // the displacement of i relative to j. Pairs new to the list start at zero; pairs that left it
+  // were not in contact (their history is already zero).
+  void carry_over(const PairList& old_list, const PairList& new_list,
+                  const std::vector<std::uint32_t>& new_index_of_old = {});
 
   std::size_t nonzero() const;
 
  private:
+  struct Carried {
+    std::uint32_t partner;
+    Vec3 xi;
+  };
   std::vector<Vec3> xi_;
-  std::vector<Vec3> scratch_;
+  std::vector<Vec3> next_;
+  std::vector<std::uint32_t> bucket_start_;
+  std::vector<Carried> carried_;
 };
 
 }  // namespace flowarrest

@@ -47,6 +47,32 @@ std::size_t Particles::add(std::int64_t new_id, double d, double rho, const Vec3
   return id.size() - 1;
 }
 
+namespace {
+
+template <class T>
+void permute_array(std::vector<T>& values, const std::vector<std::uint32_t>& order) {
+  std::vector<T> reordered(values.size());
+  for (std::size_t k = 0; k < order.size(); ++k) reordered[k] = values[order[k]];
+  values.swap(reordered);
+}
+
+}  // namespace
+
+void Particles::permute(const std::vector<std::uint32_t>& order) {
+  permute_array(id, order);
+  permute_array(diameter, order);
+  permute_array(radius, order);
+  permute_array(density, order);
+  permute_array(mass, order);
+  permute_array(inertia, order);
+  permute_array(position, order);
+  permute_array(image, order);
+  permute_array(velocity, order);
+  permute_array(omega, order);
+  permute_array(force, order);
+  permute_array(torque, order);
+}
+
 double Particles::max_diameter() const {
   return diameter.empty() ? 0.0 : *std::max_element(diameter.begin(), diameter.end());
 }

@@ -37,6 +37,8 @@ struct Particles {
   void reserve(std::size_t n);
   // Adds a sphere at rest; returns its index.
   std::size_t add(std::int64_t id, double diameter, double density, const Vec3& position);
+  // Reorders all arrays: the particle at index k afterwards is the one at order[k] before.
+  void permute(const std::vector<std::uint32_t>& order);
   double max_diameter() const;
   double min_diameter() const;
 };

@@ -1,6 +1,9 @@
 #include "run/simulation.hpp"
 
 #include <utility>
+#include <vector>
+
+#include "particles/spatial_sort.hpp"
 
 namespace flowarrest {
 
@@ -37,8 +40,19 @@ void Simulation::update_neighbors() {
 }
 
 void Simulation::rebuild_neighbors() {
+  std::vector<std::uint32_t> new_index_of_old;
+  const bool sort_due = spec_.sort_interval > 0 &&
+                        (!sorted_once_ || state_.step - last_sort_step_ >= spec_.sort_interval);
+  if (sort_due) {
+    const auto order =
+        spatial_order(state_.box, state_.particles, 0.5 * (state_.particles.max_diameter() + spec_.skin));
+    state_.particles.permute(order);
+    new_index_of_old = inverse_permutation(order);
+    last_sort_step_ = state_.step;
+    sorted_once_ = true;
+  }
   neighbors_.build(state_.box, state_.particles);
-  history_.carry_over(neighbors_.previous_pairs(), neighbors_.pairs(), state_.particles);
+  history_.carry_over(neighbors_.previous_pairs(), neighbors_.pairs(), new_index_of_old);
 }
 
 void Simulation::compute_forces(bool update_history) {

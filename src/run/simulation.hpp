@@ -25,6 +25,10 @@ struct SimulationSpec {
   HookeHistory contact;
   double dt = 0.02;
   double skin = 0.3;
+  // Particles are reordered in memory to follow space at the first neighbour-list build after
+  // this many steps since the last reordering (0: never). Ids, and so all results up to
+  // round-off in the order of force sums, are unaffected.
+  std::uint64_t sort_interval = 1000;
 };
 
 class Simulation {
@@ -62,6 +66,8 @@ class Simulation {
   ContactSums sums_;
   PhaseTimers timers_;
   bool ready_ = false;
+  std::uint64_t last_sort_step_ = 0;
+  bool sorted_once_ = false;
 };
 
 }  // namespace flowarrest

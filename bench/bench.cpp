@@ -1,0 +1,92 @@
+// flowarrest_bench: runs a stored state (LAMMPS data file) for a fixed number of steps with the
+// paper's contact parameters in its fixed cell and reports the cost per particle-step.
+//
+// What is timed is the step loop only, Simulation::run(steps), as LAMMPS' "Loop time" times its
+// run loop: reading the file and setup() (first neighbour build and force evaluation) are not.
+// The per-phase figures come from the simulation's own phase timers; "other" is the part of the
+// loop outside them (loop and timer overhead). The final translational kinetic energy per
+// particle is printed so that the run can be checked against LAMMPS' thermo "ke" (normalised
+// per atom in lj units) for the same state and steps.
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+#include "io/lammps_data.hpp"
+#include "measure/energy.hpp"
+#include "run/compaction.hpp"
+#include "run/simulation.hpp"
+
+namespace {
+
+struct Options {
+  std::string data;
+  std::uint64_t steps = 1000;
+  double mu_s = 1.0;
+  double dt = 0.02;
+  double skin = 0.3;
+};
+
+void bench(const Options& o) {
+  using namespace flowarrest;
+  DataFileState file = read_lammps_data(o.data);
+  const std::size_t n = file.particles.size();
+  const double phi = volume_fraction(file.box, file.particles);
+
+  SimulationSpec spec;  // kn = kt = 1, gamma_n = 0.5, gamma_t = 0.25
+  spec.contact.mu_s = o.mu_s;
+  spec.dt = o.dt;
+  spec.skin = o.skin;
+  Simulation sim(State{file.box, std::move(file.particles), 0}, spec);
+  sim.setup();
+  const std::uint64_t builds_at_setup = sim.neighbors().builds();
+
+  const auto start = std::chrono::steady_clock::now();
+  sim.run(o.steps);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const PhaseTimers& t = sim.timers();
+  const double to_ns = 1e9 / (static_cast<double>(n) * static_cast<double>(o.steps));
+  const double other = seconds - t.total();
+  // One line, key=value, parsed by run_benchmark.sh.
+  fmt::print("flowarrest_bench n={} steps={} phi={:.6f} contacts={} seconds={:.6f} "
+             "ns_per_particle_step={:.3f} neighbor_ns={:.3f} force_ns={:.3f} integrate_ns={:.3f} "
+             "other_ns={:.3f} neighbor_builds={} ke_per_particle={:.6e}\n",
+             n, o.steps, phi, sim.contact_sums().contacts, seconds, seconds * to_ns,
+             t.seconds(Phase::neighbor) * to_ns, t.seconds(Phase::force) * to_ns,
+             t.seconds(Phase::integrate) * to_ns, other * to_ns,
+             sim.neighbors().builds() - builds_at_setup,
+             translational_kinetic_energy(sim.state().particles) / static_cast<double>(n));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flowarrest_bench: time the step loop on a stored state (LAMMPS data file)"};
+  Options o;
+  app.add_option("data", o.data, "LAMMPS data file (atom_style sphere)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("-s,--steps", o.steps, "steps to run")->check(CLI::PositiveNumber);
+  app.add_option("--mu-s", o.mu_s, "sliding friction coefficient")->check(CLI::NonNegativeNumber);
+  app.add_option("--dt", o.dt, "time step, tau0")->check(CLI::PositiveNumber);
+  app.add_option("--skin", o.skin, "neighbour-list skin, d")->check(CLI::PositiveNumber);
+  try {
+    app.parse(argc, argv);
+    bench(o);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const flowarrest::InputError& e) {
+    fmt::print(stderr, "flowarrest_bench: error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "flowarrest_bench: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}
