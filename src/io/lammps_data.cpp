@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <numeric>
@@ -47,14 +48,13 @@ class Reader {
     throw InputError(fmt::format("{}:{}: {}", path_, line_number_, field), value, why);
   }
   double number(const std::string& word, const std::string& field) const {
-    std::size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(word, &used);
-    } catch (const std::exception&) {
-      used = 0;
+    // strtod rather than std::stod: stod throws on underflow, which would reject the subnormal
+    // numbers that the writer itself writes (overflow still fails, as it gives inf).
+    char* end = nullptr;
+    const double value = std::strtod(word.c_str(), &end);
+    if (word.empty() || end != word.c_str() + word.size() || !std::isfinite(value)) {
+      fail(field, word, "is not a finite number");
     }
-    if (used != word.size() || !std::isfinite(value)) fail(field, word, "is not a finite number");
     return value;
   }
   long long integer(const std::string& word, const std::string& field) const {

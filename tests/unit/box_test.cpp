@@ -22,7 +22,9 @@ Lattice lattice_of(const Box& box) {
   return {Vec3(box.lx(), 0, 0), Vec3(box.xy(), box.ly(), 0), Vec3(box.xz(), box.yz(), box.lz())};
 }
 
-double scale_of(const Box& box) { return box.h().cwiseAbs().maxCoeff(); }
+double scale_of(const Box& box) {
+  return box.h().cwiseAbs().maxCoeff();
+}
 
 TEST(Box, ColumnsAreLatticeVectorsAndVolumeIsDeterminant) {
   const Box box = Box::from_lammps(Vec3(1, -2, 3), Vec3(4, 5, 6), 1.5, -2.0, 2.5);

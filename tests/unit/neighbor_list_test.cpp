@@ -119,15 +119,19 @@ int fewest_bins(const Box& box, const Particles& p, double skin) {
 void check_build_against_brute_force(Random& random, double length_min, double length_max,
                                      std::size_t n_min, std::size_t n_max, bool binned) {
   const double skin = random.uniform(0.05, 0.5);
-  // Draw cells until the search path is the one wanted (and the cell is thick enough at all).
+  // Draw cells until the search path is the one wanted whatever the largest diameter in
+  // [0.95, 1.05] (and the cell is thick enough at all).
   Box box = Box::cube(1.0);
   for (;;) {
     box = random.tilted_box(length_min, length_max);
-    const double cutoff = 1.05 + skin;
     const double thinnest = box.perpendicular_widths().minCoeff();
-    if (thinnest >= 2.0 * cutoff && (thinnest >= 3.0 * cutoff) == binned) break;
+    const bool thick = thinnest >= 2.0 * (1.05 + skin);
+    if (thick && (binned ? thinnest >= 3.0 * (1.05 + skin) : thinnest < 3.0 * (0.95 + skin))) {
+      break;
+    }
   }
-  const auto n = static_cast<std::size_t>(random.integer(static_cast<int>(n_min), static_cast<int>(n_max)));
+  const auto n =
+      static_cast<std::size_t>(random.integer(static_cast<int>(n_min), static_cast<int>(n_max)));
   Particles p = random_spheres(random, box, n);
   const std::vector<Vec3> before = unwrapped(box, p);
 
@@ -144,7 +148,11 @@ void check_build_against_brute_force(Random& random, double length_min, double l
   }
   const PairSet expected = brute_force_pairs(box, p, skin, 2);
   // Dense enough to list many pairs, some of them across the cell's faces.
-  ASSERT_GT(expected.size(), n);
+  ASSERT_GT(expected.size(), n / 2);
+  const auto& images = list.pairs().image;
+  EXPECT_GT(std::count_if(images.begin(), images.end(),
+                          [](std::uint8_t code) { return code != self_image_code; }),
+            0);
   expect_same_pairs(listed_pairs(list, box, p), expected);
 }
 
@@ -160,7 +168,7 @@ TEST(NeighborList, SmallCellFallsBackToAllPairsAndMatchesBruteForce) {
   Random random(22);
   for (int trial = 0; trial < 20; ++trial) {
     SCOPED_TRACE(trial);
-    check_build_against_brute_force(random, 2.8, 5.0, 20, 60, /*binned=*/false);
+    check_build_against_brute_force(random, 2.8, 5.0, 30, 80, /*binned=*/false);
   }
 }
 
@@ -268,7 +276,8 @@ TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
   auto contacts_now = [&] {
     std::vector<std::pair<std::pair<std::uint32_t, std::uint32_t>, Vec3>> contacts;
     std::vector<Vec3> shifts;
-    for (int code = 0; code < image_codes; ++code) shifts.push_back(box.image_shift(image_of_code(code)));
+    for (int code = 0; code < image_codes; ++code)
+      shifts.push_back(box.image_shift(image_of_code(code)));
     for (std::uint32_t i = 0; i < p.size(); ++i)
       for (std::uint32_t j = i + 1; j < p.size(); ++j) {
         const double contact = p.radius[i] + p.radius[j];
@@ -288,6 +297,7 @@ TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
 
   Vec3 strain_rate(5e-3, -4e-3, 3e-3);  // xx, yy, zz per step
   Vec3 shear_rate(6e-3, -5e-3, 4e-3);   // xy, xz, yz per step
+  std::vector<Vec3> drift(p.size(), Vec3::Zero());
   std::size_t builds_by_deformation = 0, new_contacts = 0, checked = 0;
   constexpr int phase_steps = 250;
   for (int step = 0; step < 3 * phase_steps; ++step) {
@@ -316,7 +326,13 @@ TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
       box = Box(f * box.h(), o);
     }
     if (phase != 0) {
-      for (Vec3& r : p.position) r += random.uniform(0.0, 0.02) * random.vector(-1.0, 1.0).normalized();
+      // Ballistic runs of random speed and direction, so that neighbours approach head-on.
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        if (random.uniform(0.0, 1.0) < 0.05) {
+          drift[i] = random.uniform(0.0, 0.012) * random.vector(-1.0, 1.0).normalized();
+        }
+        p.position[i] += drift[i];
+      }
     }
     const double tilt_limit = 0.6 + 1e-9;
     ASSERT_LE(std::abs(box.xy()), tilt_limit * box.lx());
@@ -340,8 +356,8 @@ TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
       ++checked;
       new_contacts += !touching_at_build.count(ij);
       const auto found = listed.find(ij);
-      ASSERT_NE(found, listed.end()) << "step " << step << ": contact " << ij.first << "-"
-                                     << ij.second << " not listed";
+      ASSERT_NE(found, listed.end())
+          << "step " << step << ": contact " << ij.first << "-" << ij.second << " not listed";
       bool right_image = false;
       for (std::uint8_t code : found->second) {
         const Vec3 listed_sep = p.position[ij.first] - p.position[ij.second] - shifts[code];

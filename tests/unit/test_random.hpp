@@ -11,9 +11,13 @@ namespace flowarrest::test {
 class Random {
  public:
   explicit Random(std::uint64_t seed) : rng_(seed) {}
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng_);
+  }
   int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
-  Vec3 vector(double lo, double hi) { return Vec3(uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)); }
+  Vec3 vector(double lo, double hi) {
+    return Vec3(uniform(lo, hi), uniform(lo, hi), uniform(lo, hi));
+  }
   std::mt19937_64& engine() { return rng_; }
 
   // Lengths uniform in [length_min, length_max]; each tilt uniform within +-max_tilt of the

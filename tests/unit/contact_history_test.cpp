@@ -1,0 +1,236 @@
+// Contact histories (tangential springs) survive neighbour-list rebuilds and the reordering of
+// the particles, attached to the right pair of ids and with the right orientation.
+#include "contact/contact_history.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "run/simulation.hpp"
+#include "test_random.hpp"
+
+namespace flowarrest {
+namespace {
+
+PairList make_list(const std::vector<std::vector<std::uint32_t>>& rows) {
+  PairList list;
+  list.row_start.push_back(0);
+  for (const auto& partners : rows) {
+    for (std::uint32_t j : partners) {
+      list.partner.push_back(j);
+      list.image.push_back(self_image_code);
+    }
+    list.row_start.push_back(static_cast<std::uint32_t>(list.partner.size()));
+  }
+  return list;
+}
+
+TEST(ContactHistory, CarryOverFollowsPairsThroughANewListOrder) {
+  // Old list over 4 particles: (0,1) a, (0,3) b, (1,2) c, (2,3) zero, (1,3) d.
+  const PairList old_list = make_list({{1, 3}, {2, 3}, {3}, {}});
+  ContactHistory history;
+  const Vec3 a(1, 2, 3), b(-4, 5, 0.5), c(0.25, -0.125, 7), d(9, 9, -9);
+  history.slots() = {a, b, c, d, Vec3::Zero()};
+  // New list, same indices, other order: (0,3) (0,1) (0,2: new) | (1,3) | (2,3); (1,2) left.
+  const PairList new_list = make_list({{3, 1, 2}, {3}, {3}, {}});
+  history.carry_over(old_list, new_list);
+  ASSERT_EQ(history.slots().size(), new_list.pairs());
+  EXPECT_EQ(history.slots()[0], b);
+  EXPECT_EQ(history.slots()[1], a);
+  EXPECT_EQ(history.slots()[2], Vec3::Zero()) << "a pair new to the list starts at zero";
+  EXPECT_EQ(history.slots()[3], d);
+  EXPECT_EQ(history.slots()[4], Vec3::Zero());
+  EXPECT_EQ(history.nonzero(), 3u);
+}
+
+TEST(ContactHistory, CarryOverFollowsReorderedParticlesAndFlipsTheSpring) {
+  // Old list over 3 particles: (0,1) a, (0,2) b, (1,2) c. Reordering: old 0 -> 2, 1 -> 0, 2 -> 1.
+  const PairList old_list = make_list({{1, 2}, {2}, {}});
+  ContactHistory history;
+  const Vec3 a(1, 2, 3), b(-4, 5, 0.5), c(0.25, -0.125, 7);
+  history.slots() = {a, b, c};
+  const std::vector<std::uint32_t> new_index_of_old = {2, 0, 1};
+  // In new indices: old (0,1) is (2,0), listed as (0,2) with the spring of 0 relative to 2:
+  // -a. Old (0,2) is (2,1): -b at (1,2). Old (1,2) is (0,1): c.
+  const PairList new_list = make_list({{2, 1}, {2}, {}});
+  history.carry_over(old_list, new_list, new_index_of_old);
+  ASSERT_EQ(history.slots().size(), 3u);
+  EXPECT_EQ(history.slots()[0], -a);
+  EXPECT_EQ(history.slots()[1], c);
+  EXPECT_EQ(history.slots()[2], -b);
+}
+
+// The springs of the current list by ordered pair of ids, oriented as the spring of the lower id
+// relative to the higher one; zero springs (no contact) are left out.
+std::map<std::pair<std::int64_t, std::int64_t>, Vec3> springs_by_ids(const Simulation& sim) {
+  const PairList& list = sim.neighbors().pairs();
+  const auto& xi = sim.history().slots();
+  const auto& id = sim.state().particles.id;
+  EXPECT_EQ(xi.size(), list.pairs()) << "one slot per listed pair";
+  std::map<std::pair<std::int64_t, std::int64_t>, Vec3> springs;
+  for (std::size_t i = 0; i < list.rows(); ++i) {
+    for (std::uint32_t s = list.row_start[i]; s < list.row_start[i + 1]; ++s) {
+      if (xi[s].isZero(0.0)) continue;
+      const std::int64_t a = id[i], b = id[list.partner[s]];
+      const bool inserted = a < b ? springs.emplace(std::pair{a, b}, xi[s]).second
+                                  : springs.emplace(std::pair{b, a}, -xi[s]).second;
+      EXPECT_TRUE(inserted) << "pair " << a << "-" << b << " listed twice";
+    }
+  }
+  return springs;
+}
+
+// Two rows of touching spheres sliding past each other in opposite directions (a shear flow),
+// pressed together, with the lower row straddling the periodic boundary in x. Ids are not the
+// storage order.
+State sheared_rows() {
+  test::Random random(31);
+  State state{Box::cube(8.0), Particles{}, 0};
+  std::int64_t id = 100;
+  for (int row = 0; row < 2; ++row) {
+    for (int k = 0; k < 5; ++k) {
+      const Vec3 r(std::fmod(6.0 + 0.97 * k + 0.5 * row, 8.0), 4.0 + 0.93 * row,
+                   4.0 + random.uniform(-0.1, 0.1));
+      const std::size_t i =
+          state.particles.add(id, random.uniform(0.95, 1.05), unit_mass_density, r);
+      id -= 7;
+      state.particles.velocity[i] = Vec3(row == 0 ? 0.3 : -0.3, row == 0 ? 0.03 : -0.03, 0.0);
+      state.particles.omega[i] = random.vector(-0.2, 0.2);
+    }
+  }
+  return state;
+}
+
+SimulationSpec frictional_spec(double skin, std::uint64_t sort_interval, double mu_s) {
+  SimulationSpec spec;
+  spec.skin = skin;
+  spec.sort_interval = sort_interval;
+  spec.contact.mu_s = mu_s;
+  return spec;
+}
+
+// The same run with a skin so large that the list is built once, and with a skin so small that
+// it is rebuilt every few steps (and the particles reordered at most rebuilds): the springs must
+// agree at every step. A history dropped, reset or attached to another pair at a rebuild would
+// show as a difference.
+TEST(ContactHistory, SpringsSurviveRebuildsAndReorderingDuringARun) {
+  Simulation once(sheared_rows(), frictional_spec(2.0, 0, 0.5));
+  Simulation often(sheared_rows(), frictional_spec(0.05, 3, 0.5));
+  once.setup();
+  often.setup();
+  std::size_t compared = 0, contacts_seen = 0, reorders = 0;
+  std::vector<std::int64_t> last_order = often.state().particles.id;
+  for (int step = 0; step < 150; ++step) {
+    once.step();
+    often.step();
+    const auto expected = springs_by_ids(once);
+    const auto got = springs_by_ids(often);
+    ASSERT_EQ(got.size(), expected.size()) << "step " << step;
+    for (const auto& [ids, xi] : expected) {
+      const auto found = got.find(ids);
+      ASSERT_NE(found, got.end()) << "step " << step << ": spring of " << ids.first << "-"
+                                  << ids.second << " lost";
+      EXPECT_NEAR((found->second - xi).norm(), 0.0, 1e-12 + 1e-9 * xi.norm())
+          << "step " << step << ": pair " << ids.first << "-" << ids.second;
+      ++compared;
+    }
+    contacts_seen += once.contact_sums().contacts;
+    reorders += often.state().particles.id != last_order;
+    last_order = often.state().particles.id;
+  }
+  EXPECT_EQ(once.neighbors().builds(), 1u) << "the reference must not rebuild";
+  EXPECT_GT(often.neighbors().builds(), 20u);
+  EXPECT_GT(reorders, 3u);
+  EXPECT_GT(compared, 500u);
+  EXPECT_GT(contacts_seen, 500u);
+}
+
+// A rebuild forced through the public API (setup() rebuilds the list, reorders the particles
+// when due, and evaluates the forces without advancing the springs) leaves every spring as it
+// was, keyed to the same pair of ids, even when the pair's image, slot or orientation changes:
+// the spheres cross the cell's faces between rebuilds. (The force evaluation can still rescale
+// a spring to the Coulomb limit, e.g. where the normal force passes zero as a contact opens; the
+// expected spring is the model's result for the state before the rebuild.)
+TEST(ContactHistory, ForcedRebuildKeepsEverySpring) {
+  Simulation sim(sheared_rows(), frictional_spec(0.3, 1, 0.5));
+  sim.setup();
+  std::size_t exact = 0, capped = 0, image_changes = 0, slot_changes = 0, flips = 0;
+  struct Contact {
+    Vec3 xi, separation;
+    std::uint8_t image;
+    std::uint32_t slot;
+    std::int64_t row_id;
+    bool capped;
+  };
+  // Spring, separation, image code, slot and row id of each contact, oriented from the lower id.
+  auto contacts = [&sim] {
+    std::map<std::pair<std::int64_t, std::int64_t>, Contact> by_ids;
+    const PairList& list = sim.neighbors().pairs();
+    const Particles& p = sim.state().particles;
+    const auto shifts = image_shifts(sim.state().box);
+    for (std::uint32_t i = 0; i < list.rows(); ++i) {
+      for (std::uint32_t s = list.row_start[i]; s < list.row_start[i + 1]; ++s) {
+        Vec3 xi = sim.history().slots()[s];
+        if (xi.isZero(0.0)) continue;
+        const std::uint32_t j = list.partner[s];
+        const Vec3 sep = p.position[i] - p.position[j] - shifts[list.image[s]];
+        const ContactGeometry g{sep,
+                                sep.squaredNorm(),
+                                p.radius[i],
+                                p.radius[j],
+                                p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                                p.velocity[i] - p.velocity[j],
+                                p.omega[i],
+                                p.omega[j]};
+        const Vec3 before_model = xi;
+        sim.spec().contact.evaluate(g, xi, /*update_history=*/false, sim.spec().dt);
+        const bool cap = xi != before_model;
+        if (p.id[i] < p.id[j]) {
+          by_ids[{p.id[i], p.id[j]}] = {xi, sep, list.image[s], s, p.id[i], cap};
+        } else {
+          by_ids[{p.id[j], p.id[i]}] = {-xi, -sep, list.image[s], s, p.id[i], cap};
+        }
+      }
+    }
+    return by_ids;
+  };
+  for (int step = 0; step < 200; ++step) {
+    sim.step();
+    const auto before = contacts();
+    const std::uint64_t builds = sim.neighbors().builds();
+    sim.setup();
+    ASSERT_EQ(sim.neighbors().builds(), builds + 1);
+    const auto after = contacts();
+    ASSERT_EQ(after.size(), before.size()) << "step " << step;
+    for (const auto& [ids, c] : before) {
+      const auto found = after.find(ids);
+      ASSERT_NE(found, after.end()) << "step " << step << ": " << ids.first << "-" << ids.second;
+      const Contact& now = found->second;
+      if (c.capped) {
+        EXPECT_NEAR((now.xi - c.xi).norm(), 0.0, 1e-12) << "step " << step;
+        ++capped;
+      } else {
+        EXPECT_TRUE(now.xi == c.xi) << "step " << step << ": " << ids.first << "-" << ids.second
+                                    << " " << now.xi.transpose() << " was " << c.xi.transpose();
+        ++exact;
+      }
+      // The pair is listed with the image that gives the same separation.
+      EXPECT_NEAR((now.separation - c.separation).norm(), 0.0, 1e-12);
+      image_changes += now.image != c.image;
+      slot_changes += now.slot != c.slot;
+      flips += now.row_id != c.row_id;
+    }
+  }
+  // The rebuilds moved contacts to other images, slots and orientations.
+  EXPECT_GT(exact, 500u);
+  EXPECT_GT(capped, 0u);
+  EXPECT_GT(image_changes, 0u);
+  EXPECT_GT(slot_changes, 0u);
+  EXPECT_GT(flips, 0u);
+}
+
+}  // namespace
+}  // namespace flowarrest
