@@ -73,11 +73,11 @@ struct HookeHistory {
       xi -= xi.dot(n) * n;
     }
     Vec3 f_t = -kt * xi - g.m_eff * gamma_t * w;
-    const double f_t_mag = f_t.norm();
     const double limit = mu_s * std::abs(normal);
-    if (f_t_mag > limit) {
+    // Compared squared: the square root is needed only for the (rare) sliding contacts.
+    if (f_t.squaredNorm() > limit * limit) {
       if (xi.x() != 0.0 || xi.y() != 0.0 || xi.z() != 0.0) {
-        const double scale = limit / f_t_mag;
+        const double scale = limit / f_t.norm();
         const Vec3 damping_part = g.m_eff * gamma_t * w / kt;
         xi = scale * (xi + damping_part) - damping_part;
         f_t *= scale;

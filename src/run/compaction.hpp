@@ -16,7 +16,8 @@ struct CompactionSpec {
 };
 
 // Compresses the state isotropically at the given rate until the target volume fraction, then
-// runs relax_steps steps in the fixed cell. Returns the state with its velocities and histories.
+// runs relax_steps steps in the fixed cell. Returns the positions and velocities; the contacts'
+// tangential springs are not part of a State and restart at zero in the next Simulation.
 State compact(State state, const SimulationSpec& spec, const CompactionSpec& compaction);
 
 double volume_fraction(const Box& box, const Particles& particles);
