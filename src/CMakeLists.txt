@@ -6,8 +6,16 @@ add_library(flowarrest_engine
   neighbor/neighbor_list.cpp
   contact/contact_history.cpp
   integrate/velocity_verlet.cpp
+  integrate/stress_controlled.cpp
   measure/energy.cpp
   measure/stress.cpp
+  measure/strain_rate.cpp
+  measure/contact_network.cpp
+  measure/packing.cpp
+  measure/stress_invariants.cpp
+  measure/fabric.cpp
+  measure/arrest.cpp
+  measure/measurements.cpp
   io/atomic_file.cpp
   io/lammps_data.cpp
   run/simulation.cpp
@@ -15,3 +23,6 @@ add_library(flowarrest_engine
 )
 target_include_directories(flowarrest_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flowarrest_engine PUBLIC Eigen3::Eigen fmt::fmt)
+# The engine's vectors have three components: Eigen's SIMD packets of two only add shuffles
+# there (measured: the force loop is ~10% faster with plain scalar code).
+target_compile_definitions(flowarrest_engine PUBLIC EIGEN_DONT_VECTORIZE)

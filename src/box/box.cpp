@@ -86,4 +86,60 @@ Vec3 Box::perpendicular_widths() const {
               volume_ / a.cross(b).norm());
 }
 
+std::optional<CellFlip> Box::flipped(double tilt_limit) const {
+  if (!(tilt_limit >= 0.5)) {
+    throw InputError("flip tilt limit", std::to_string(tilt_limit),
+                     "must be at least 1/2 of the length (a flip must reduce the tilt)");
+  }
+  double xy = h_(0, 1), xz = h_(0, 2), yz = h_(1, 2);
+  const double lx = h_(0, 0), ly = h_(1, 1);
+  // Counts of lattice vectors subtracted: c -= k_yz b, c -= k_xz a, b -= k_xy a.
+  int k_yz = 0, k_xz = 0, k_xy = 0;
+  if (std::isfinite(tilt_limit)) {
+    const double y_max = tilt_limit * ly, x_max = tilt_limit * lx;
+    // The same arithmetic as LAMMPS' FixNH::pre_exchange, one length at a time.
+    while (yz >= y_max) {
+      yz -= ly;
+      xz -= xy;
+      ++k_yz;
+    }
+    while (yz < -y_max) {
+      yz += ly;
+      xz += xy;
+      --k_yz;
+    }
+    while (xz >= x_max) {
+      xz -= lx;
+      ++k_xz;
+    }
+    while (xz < -x_max) {
+      xz += lx;
+      --k_xz;
+    }
+    while (xy >= x_max) {
+      xy -= lx;
+      ++k_xy;
+    }
+    while (xy < -x_max) {
+      xy += lx;
+      --k_xy;
+    }
+  }
+  if (k_yz == 0 && k_xz == 0 && k_xy == 0) return std::nullopt;
+  IMat3 basis = IMat3::Identity();
+  basis(1, 2) = -k_yz;
+  basis(0, 2) = -k_xz;
+  basis(0, 1) = -k_xy;
+  // Inverse of the unit upper-triangular basis.
+  IMat3 image_map = IMat3::Identity();
+  image_map(0, 1) = k_xy;
+  image_map(1, 2) = k_yz;
+  image_map(0, 2) = k_xz + k_xy * k_yz;
+  Mat3 h = h_;
+  h(0, 1) = xy;
+  h(0, 2) = xz;
+  h(1, 2) = yz;
+  return CellFlip{Box(h, origin_), basis, image_map};
+}
+
 }  // namespace flowarrest

@@ -5,10 +5,15 @@
 #pragma once
 
 #include <array>
+#include <optional>
 
 #include "core/types.hpp"
 
 namespace flowarrest {
+
+using IMat3 = Eigen::Matrix3i;
+
+struct CellFlip;
 
 class Box {
  public:
@@ -46,11 +51,30 @@ class Box {
   // Distances between opposite faces: the largest sphere that fits has this diameter.
   Vec3 perpendicular_widths() const;
 
+  // Cell reduction (LAMMPS fix nh "flip"): the same lattice described by a less tilted cell, or
+  // nothing if no tilt passes tilt_limit times the length it is measured against. As LAMMPS does
+  // (and in its order): yz against ly first, replacing c by c -+ b (so xz changes by -+ xy), then
+  // xz against lx (c -+ a), then xy against lx (b -+ a); a tilt t flips while t >= limit L or
+  // t < -limit L. With a limit above 1/2 (LAMMPS: 0.6) the cell does not flip back and forth
+  // around the half-length. The origin and the lengths stay as they are.
+  // Throws InputError unless tilt_limit >= 0.5.
+  std::optional<CellFlip> flipped(double tilt_limit) const;
+
  private:
   Mat3 h_;
   Mat3 h_inv_;
   Vec3 origin_;
   double volume_;
+};
+
+// The result of Box::flipped: H' = H basis, with basis an integer matrix of determinant 1, so
+// that both cells describe the same periodic lattice. A position keeps its Cartesian value; its
+// image counter n becomes image_map n (image_map = basis^-1), so that the unwrapped position
+// r + H n = r + H' n' does not change.
+struct CellFlip {
+  Box box;
+  IMat3 basis;
+  IMat3 image_map;
 };
 
 }  // namespace flowarrest

@@ -3,26 +3,52 @@
 #include <utility>
 #include <vector>
 
+#include "measure/energy.hpp"
 #include "particles/spatial_sort.hpp"
 
 namespace flowarrest {
 
 Simulation::Simulation(State state, const SimulationSpec& spec)
-    : state_(std::move(state)), spec_(spec), neighbors_(spec.skin), integrator_(spec.dt) {}
+    : state_(std::move(state)), spec_(spec), neighbors_(spec.skin), integrator_(spec.dt) {
+  if (spec_.stress_control) cell_integrator_.emplace(*spec_.stress_control, spec_.dt);
+}
 
 void Simulation::setup() {
   rebuild_neighbors();
   compute_forces(/*update_history=*/false);
+  if (cell_integrator_) cell_integrator_->setup(state_.box, state_.particles, sums_.virial);
   ready_ = true;
 }
 
 void Simulation::step() {
   if (!ready_) setup();
-  timers_.time(Phase::integrate, [&] { integrator_.first_half(state_.particles); });
+  timers_.time(Phase::integrate, [&] { first_half(); });
   timers_.time(Phase::neighbor, [&] { update_neighbors(); });
   timers_.time(Phase::force, [&] { compute_forces(/*update_history=*/true); });
-  timers_.time(Phase::integrate, [&] { integrator_.second_half(state_.particles); });
+  timers_.time(Phase::integrate, [&] { second_half(); });
   ++state_.step;
+}
+
+void Simulation::first_half() {
+  if (cell_integrator_) {
+    cell_integrator_->first_half(state_.box, state_.particles, sums_.virial);
+  } else {
+    integrator_.first_half(state_.particles);
+  }
+}
+
+void Simulation::second_half() {
+  if (cell_integrator_) {
+    cell_integrator_->second_half(state_.box, state_.particles, sums_.virial);
+  } else {
+    integrator_.second_half(state_.particles);
+  }
+}
+
+double Simulation::conserved_quantity() const {
+  const Particles& p = state_.particles;
+  if (cell_integrator_) return cell_integrator_->conserved_quantity(state_.box, p, sums_.elastic_energy);
+  return translational_kinetic_energy(p) + rotational_kinetic_energy(p) + sums_.elastic_energy;
 }
 
 void Simulation::run(std::uint64_t steps) {
@@ -36,7 +62,23 @@ void Simulation::deform(const Mat3& deformation) {
 }
 
 void Simulation::update_neighbors() {
-  if (neighbors_.needs_rebuild(state_.box, state_.particles)) rebuild_neighbors();
+  if (neighbors_.needs_rebuild(state_.box, state_.particles)) {
+    flip_cell();
+    rebuild_neighbors();
+  }
+}
+
+// As LAMMPS (FixNH::pre_exchange), only when the list is rebuilt anyway: the list's image codes
+// refer to the cell of its build. Positions keep their Cartesian values; the build that follows
+// wraps them into the new cell.
+void Simulation::flip_cell() {
+  if (!cell_integrator_) return;
+  const std::optional<CellFlip> flip = state_.box.flipped(cell_integrator_->spec().flip_tilt);
+  if (!flip) return;
+  for (IVec3& n : state_.particles.image) n = flip->image_map * n;
+  state_.box = flip->box;
+  cell_integrator_->on_flip(*flip);
+  ++flips_;
 }
 
 void Simulation::rebuild_neighbors() {

@@ -3,12 +3,14 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "box/box.hpp"
 #include "contact/contact_history.hpp"
 #include "contact/hooke_history.hpp"
 #include "contact/pair_forces.hpp"
 #include "core/phase_timer.hpp"
+#include "integrate/stress_controlled.hpp"
 #include "integrate/velocity_verlet.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
@@ -29,6 +31,9 @@ struct SimulationSpec {
   // this many steps since the last reordering (0: never). Ids, and so all results up to
   // round-off in the order of force sums, are unaffected.
   std::uint64_t sort_interval = 1000;
+  // The stress-controlled cell (integrate/stress_controlled.hpp); absent: the cell stays fixed
+  // and the spheres move by velocity Verlet.
+  std::optional<StressControlSpec> stress_control;
 };
 
 class Simulation {
@@ -51,9 +56,22 @@ class Simulation {
   const ContactHistory& history() const { return history_; }
   const ContactSums& contact_sums() const { return sums_; }
   const PhaseTimers& timers() const { return timers_; }
+  // The stress-controlled integrator, or nullptr in a fixed cell.
+  const StressControlledIntegrator* stress_control() const {
+    return cell_integrator_ ? &*cell_integrator_ : nullptr;
+  }
+  StressControlledIntegrator* stress_control() { return cell_integrator_ ? &*cell_integrator_ : nullptr; }
+  // Cell flips done so far (stress-controlled cell only).
+  std::uint64_t flips() const { return flips_; }
+  // Kinetic (translation and rotation) plus contact energy, plus the cell's energy when the cell
+  // is stress controlled: the conserved quantity of undamped dynamics.
+  double conserved_quantity() const;
 
  private:
+  void first_half();
+  void second_half();
   void update_neighbors();
+  void flip_cell();
   void rebuild_neighbors();
   void compute_forces(bool update_history);
 
@@ -63,11 +81,13 @@ class Simulation {
   ContactHistory history_;
   NeighborList neighbors_;
   VelocityVerlet integrator_;
+  std::optional<StressControlledIntegrator> cell_integrator_;
   ContactSums sums_;
   PhaseTimers timers_;
   bool ready_ = false;
   std::uint64_t last_sort_step_ = 0;
   bool sorted_once_ = false;
+  std::uint64_t flips_ = 0;
 };
 
 }  // namespace flowarrest

@@ -1,0 +1,306 @@
+#include "integrate/stress_controlled.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/errors.hpp"
+
+namespace flowarrest {
+namespace {
+
+// The upper triangle of m, mirrored: the six components that the dynamics uses (LAMMPS' pressure
+// tensor has only these; the contact virial of frictional spheres is not symmetric).
+Mat3 upper_symmetric(const Mat3& m) {
+  Mat3 s = m;
+  s(1, 0) = m(0, 1);
+  s(2, 0) = m(0, 2);
+  s(2, 1) = m(1, 2);
+  return s;
+}
+
+constexpr int off_diagonal[3][2] = {{1, 2}, {0, 2}, {0, 1}};  // yz, xz, xy (LAMMPS' Voigt order)
+
+}  // namespace
+
+Mat3 StressControlSpec::paper_stress(double pressure, double shear_stress) {
+  Mat3 p = pressure * Mat3::Identity();
+  p(0, 1) = p(1, 0) = -shear_stress;
+  return p;
+}
+
+double StressControlSpec::paper_cell_mass(std::size_t n, double omega_g, double kn, double d) {
+  if (!(omega_g > 0.0)) throw InputError("omega_g", std::to_string(omega_g), "must be positive");
+  return static_cast<double>(n) * kn * d * d / (omega_g * omega_g);
+}
+
+StressControlSpec StressControlSpec::lammps_nph_sphere(const Mat3& applied_stress, std::size_t n,
+                                                       double pdamp, double ptemp, double drag) {
+  if (!(pdamp > 0.0)) throw InputError("Pdamp", std::to_string(pdamp), "must be positive");
+  StressControlSpec spec;
+  spec.applied_stress = applied_stress;
+  spec.cell_mass = (static_cast<double>(n) + 1.0) * ptemp * pdamp * pdamp;
+  spec.volumetric_drag = spec.shear_drag = 2.0 * drag / pdamp;
+  spec.reference_reset_interval = 1;
+  spec.flip_tilt = 0.6;
+  return spec;
+}
+
+void StressControlSpec::validate(double dt) const {
+  if (!applied_stress.allFinite()) {
+    throw InputError("stress_control.applied_stress", "non-finite", "must be finite");
+  }
+  const double asymmetry = (applied_stress - applied_stress.transpose()).cwiseAbs().maxCoeff();
+  if (asymmetry > 1e-12 * applied_stress.cwiseAbs().maxCoeff()) {
+    throw InputError("stress_control.applied_stress", "asymmetric", "must be a symmetric tensor");
+  }
+  if (!(cell_mass > 0.0) || !std::isfinite(cell_mass)) {
+    throw InputError("stress_control.cell_mass", std::to_string(cell_mass),
+                     "must be positive and finite");
+  }
+  for (const auto& [name, gamma] : {std::pair{"stress_control.volumetric_drag", volumetric_drag},
+                                    std::pair{"stress_control.shear_drag", shear_drag}}) {
+    if (!(gamma >= 0.0) || !(gamma * dt < 2.0)) {
+      throw InputError(name, std::to_string(gamma), "must be non-negative and below 2/dt");
+    }
+  }
+  if (!(flip_tilt >= 0.5)) {
+    throw InputError("stress_control.flip_tilt", std::to_string(flip_tilt),
+                     "must be at least 0.5 (or infinity: never flip)");
+  }
+}
+
+StressControlledIntegrator::StressControlledIntegrator(const StressControlSpec& spec, double dt)
+    : spec_(spec), dt_(dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) {
+    throw InputError("dt", std::to_string(dt), "must be positive and finite");
+  }
+  spec_.validate(dt);
+  // LAMMPS: pdrag_factor = 1 - dt Pdamp^-1 D at each half step, i.e. 1 - gamma dt / 2.
+  drag_factor_diagonal_ = 1.0 - 0.5 * dt * spec_.volumetric_drag;
+  drag_factor_shear_ = 1.0 - 0.5 * dt * spec_.shear_drag;
+  target_pressure_ = spec_.applied_stress.trace() / 3.0;
+}
+
+void StressControlledIntegrator::set_cell_velocity(const Mat3& velocity) {
+  if (velocity(1, 0) != 0.0 || velocity(2, 0) != 0.0 || velocity(2, 1) != 0.0) {
+    throw InputError("cell velocity", "lower triangle non-zero", "must be upper triangular");
+  }
+  cell_velocity_ = velocity;
+  mtk_rate_ = velocity.trace() / (3.0 * static_cast<double>(n_ > 0 ? n_ : 1));
+}
+
+Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
+  // Scalars in the loop: faster than Eigen's 3x3 outer products here.
+  double t[6] = {0, 0, 0, 0, 0, 0};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3& v = p.velocity[i];
+    const double m = p.mass[i];
+    t[0] += m * v.x() * v.x();
+    t[1] += m * v.y() * v.y();
+    t[2] += m * v.z() * v.z();
+    t[3] += m * v.x() * v.y();
+    t[4] += m * v.x() * v.z();
+    t[5] += m * v.y() * v.z();
+    if (spec_.rotational_kinetic_stress) {
+      const Vec3& w = p.omega[i];
+      const double inertia = p.inertia[i];
+      t[0] += inertia * w.x() * w.x();
+      t[1] += inertia * w.y() * w.y();
+      t[2] += inertia * w.z() * w.z();
+      t[3] += inertia * w.x() * w.y();
+      t[4] += inertia * w.x() * w.z();
+      t[5] += inertia * w.y() * w.z();
+    }
+  }
+  Mat3 k;
+  k << t[0], t[3], t[4], t[3], t[1], t[5], t[4], t[5], t[2];
+  return k;
+}
+
+void StressControlledIntegrator::reset_reference(const Box& box) {
+  reference_h_ = box.h();
+  reference_volume_ = box.volume();
+  const Mat3 h0_inv = box.h_inv();
+  // Eq. 8: Sigma = V0 H0^-1 (sigma_a - p_a I) H0^-T.
+  sigma_ = reference_volume_ * h0_inv *
+           (spec_.applied_stress - target_pressure_ * Mat3::Identity()) * h0_inv.transpose();
+}
+
+void StressControlledIntegrator::setup(const Box& box, const Particles& p, const Mat3& virial) {
+  n_ = p.size();
+  if (n_ == 0) throw InputError("particles", "0", "the stress-controlled cell needs particles");
+  fixed_point_ = box.origin() + 0.5 * box.h().diagonal();
+  steps_ = 0;
+  elapsed_time_ = 0.0;
+  velocity_gradient_integral_.setZero();
+  mtk_rate_ = cell_velocity_.trace() / (3.0 * static_cast<double>(n_));
+  reset_reference(box);
+  kinetic_tensor_ = kinetic_of(p);
+  internal_stress_ = upper_symmetric(virial + kinetic_tensor_) / box.volume();
+  ready_ = true;
+}
+
+void StressControlledIntegrator::kick_cell(const Box& box, const Mat3& virial, const Mat3& kinetic) {
+  const Mat3& h = box.h();
+  const double volume = box.volume();
+  internal_stress_ = upper_symmetric(virial + kinetic) * (1.0 / volume);
+  const Mat3 deviatoric_force = h * sigma_ * h.transpose();  // H Sigma H^T
+  const double w = spec_.cell_mass;
+  const double third_n = 3.0 * static_cast<double>(n_);
+  // MTK term: tr(K) / (3N) on the diagonal (Eq. 7's (1/3N) sum p^2/m).
+  const double mtk_force = kinetic.trace() / third_n;
+  const double half = 0.5 * dt_;
+  for (int k = 0; k < 3; ++k) {
+    double f = (internal_stress_(k, k) - target_pressure_) * volume / w + mtk_force / w;
+    f -= deviatoric_force(k, k) / w;
+    cell_velocity_(k, k) += f * half;
+    cell_velocity_(k, k) *= drag_factor_diagonal_;
+  }
+  mtk_rate_ = cell_velocity_.trace() / third_n;
+  for (const auto& ab : off_diagonal) {
+    const int a = ab[0], b = ab[1];
+    double f = internal_stress_(a, b) * volume / w;
+    f -= deviatoric_force(a, b) / w;
+    cell_velocity_(a, b) += f * half;
+    cell_velocity_(a, b) *= drag_factor_shear_;
+  }
+}
+
+Box StressControlledIntegrator::moved_half(const Box& box) const {
+  // LAMMPS FixNH::remap with dto = dt/2: the tilts by a quarter of dto on each side of the
+  // dilation of the lengths about the fixed point. As in LAMMPS, the tilt updates use the
+  // lengths from before the call (its h[0..2] are refreshed only at the end).
+  const Mat3& e = cell_velocity_;
+  const Mat3& h = box.h();
+  const double dto = 0.5 * dt_;
+  const double dto2 = dto / 2.0, dto4 = dto / 4.0, dto8 = dto / 8.0;
+  const double ly = h(1, 1), lz = h(2, 2);
+  double xy = h(0, 1), xz = h(0, 2), yz = h(1, 2);
+  auto move_tilts = [&] {
+    double f = std::exp(dto8 * e(0, 0));
+    xz *= f;
+    xz += dto4 * (e(0, 1) * yz + e(0, 2) * lz);
+    xz *= f;
+    f = std::exp(dto4 * e(1, 1));
+    yz *= f;
+    yz += dto2 * (e(1, 2) * lz);
+    yz *= f;
+    f = std::exp(dto4 * e(0, 0));
+    xy *= f;
+    xy += dto2 * (e(0, 1) * ly);
+    xy *= f;
+    f = std::exp(dto8 * e(0, 0));
+    xz *= f;
+    xz += dto4 * (e(0, 1) * yz + e(0, 2) * lz);
+    xz *= f;
+  };
+  move_tilts();
+  Vec3 lo = box.origin();
+  Vec3 hi;
+  for (int k = 0; k < 3; ++k) {
+    const double f = std::exp(dto * e(k, k));
+    hi[k] = (lo[k] + h(k, k) - fixed_point_[k]) * f + fixed_point_[k];
+    lo[k] = (lo[k] - fixed_point_[k]) * f + fixed_point_[k];
+  }
+  move_tilts();
+  Mat3 moved;
+  moved << hi[0] - lo[0], xy, xz, 0.0, hi[1] - lo[1], yz, 0.0, 0.0, hi[2] - lo[2];
+  return Box(moved, lo);
+}
+
+void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& virial) {
+  if (!ready_) throw SimulationError("stress-controlled integrator: first_half before setup");
+  ++steps_;
+  kinetic_tensor_ = kinetic_of(p);
+  if (spec_.reference_reset_interval > 0 && steps_ % spec_.reference_reset_interval == 0) {
+    reset_reference(box);
+  }
+  kick_cell(box, virial, kinetic_tensor_);
+
+  const Box middle = moved_half(box);
+  const Box end = moved_half(middle);
+  const Mat3& e = cell_velocity_;
+  const double half = 0.5 * dt_;
+  const double quarter = 0.25 * dt_;
+  const Vec3 scale(std::exp(-quarter * (e(0, 0) + mtk_rate_)), std::exp(-quarter * (e(1, 1) + mtk_rate_)),
+                   std::exp(-quarter * (e(2, 2) + mtk_rate_)));
+  const double exy = e(0, 1), exz = e(0, 2), eyz = e(1, 2);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Vec3& v = p.velocity[i];
+    // Barostat scaling of v (LAMMPS nh_v_press): exp(-(omega_dot + tr/3N) dt/4), the
+    // off-diagonal coupling -omega_dot v dt/2, and the scaling again.
+    v = v.cwiseProduct(scale);
+    v.x() += -half * (v.y() * exy + v.z() * exz);
+    v.y() += -half * v.z() * eyz;
+    v = v.cwiseProduct(scale);
+    // Kick (nve_v, with omega as nve/sphere).
+    v += (half / p.mass[i]) * p.force[i];
+    p.omega[i] += (half / p.inertia[i]) * p.torque[i];
+    // Half a step of the cell carrying the sphere, the drift, and the other half.
+    Vec3& r = p.position[i];
+    r = middle.cartesian(box.fractional(r));
+    r += dt_ * v;
+    r = end.cartesian(middle.fractional(r));
+  }
+  box = end;
+  velocity_gradient_integral_ += dt_ * cell_velocity_;
+  elapsed_time_ += dt_;
+}
+
+void StressControlledIntegrator::second_half(const Box& box, Particles& p, const Mat3& virial) {
+  const Mat3& e = cell_velocity_;
+  const double half = 0.5 * dt_;
+  const double quarter = 0.25 * dt_;
+  const Vec3 scale(std::exp(-quarter * (e(0, 0) + mtk_rate_)), std::exp(-quarter * (e(1, 1) + mtk_rate_)),
+                   std::exp(-quarter * (e(2, 2) + mtk_rate_)));
+  const double exy = e(0, 1), exz = e(0, 2), eyz = e(1, 2);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Vec3& v = p.velocity[i];
+    v += (half / p.mass[i]) * p.force[i];
+    p.omega[i] += (half / p.inertia[i]) * p.torque[i];
+    v = v.cwiseProduct(scale);
+    v.x() += -half * (v.y() * exy + v.z() * exz);
+    v.y() += -half * v.z() * eyz;
+    v = v.cwiseProduct(scale);
+  }
+  // As LAMMPS' final_integrate: the kinetic tensor of the velocities after the scaling.
+  kinetic_tensor_ = kinetic_of(p);
+  kick_cell(box, virial, kinetic_tensor_);
+}
+
+void StressControlledIntegrator::on_flip(const CellFlip& flip) {
+  reference_h_ = reference_h_ * flip.basis.cast<double>();
+  const Mat3 h0_inv = reference_h_.inverse();
+  sigma_ = reference_volume_ * h0_inv *
+           (spec_.applied_stress - target_pressure_ * Mat3::Identity()) * h0_inv.transpose();
+}
+
+Mat3 StressControlledIntegrator::drag_stress(const Box& box) const {
+  const double scale = spec_.cell_mass / box.volume();
+  Mat3 d = Mat3::Zero();
+  for (int k = 0; k < 3; ++k) d(k, k) = spec_.volumetric_drag * scale * cell_velocity_(k, k);
+  for (const auto& ab : off_diagonal) {
+    d(ab[0], ab[1]) = d(ab[1], ab[0]) = spec_.shear_drag * scale * cell_velocity_(ab[0], ab[1]);
+  }
+  return d;
+}
+
+double StressControlledIntegrator::cell_energy(const Box& box) const {
+  const double kinetic = 0.5 * spec_.cell_mass * cell_velocity_.cwiseProduct(cell_velocity_).sum();
+  const Mat3& h = box.h();
+  const double strain =
+      0.5 * (sigma_ * (h.transpose() * h - reference_h_.transpose() * reference_h_)).trace();
+  return kinetic + target_pressure_ * (box.volume() - reference_volume_) + strain;
+}
+
+double StressControlledIntegrator::conserved_quantity(const Box& box, const Particles& p,
+                                                      double potential_energy) const {
+  double kinetic = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    kinetic += p.mass[i] * p.velocity[i].squaredNorm() + p.inertia[i] * p.omega[i].squaredNorm();
+  }
+  return 0.5 * kinetic + potential_energy + cell_energy(box);
+}
+
+}  // namespace flowarrest
