@@ -13,7 +13,9 @@ namespace {
 // Interval ends and hold times are matched within this fraction of their length.
 constexpr double time_tolerance = 1e-9;
 
-std::string number(double x) { return fmt::format("{}", x); }
+std::string number(double x) {
+  return fmt::format("{}", x);
+}
 
 void check_interval(double interval) {
   if (!(interval > 0.0)) {

@@ -36,11 +36,13 @@ struct PlainContact {
   Vec3 force_on_i = Vec3::Zero();  // force on i from j
 };
 
+// i and j are indices into the Particles the network was built from (memory order, which the
+// spatial sort changes from time to time: use Particles::id to follow a sphere across outputs).
 struct ContactNetwork {
   std::vector<std::uint32_t> i;
   std::vector<std::uint32_t> j;
-  std::vector<Vec3> normal;  // unit, along r_ij
-  std::vector<Vec3> branch;  // r_ij
+  std::vector<Vec3> normal;            // unit, along r_ij
+  std::vector<Vec3> branch;            // r_ij
   std::vector<double> normal_force;    // f^n = F . n (positive: repulsive)
   std::vector<Vec3> tangential_force;  // f^t = F - f^n n
 
@@ -74,7 +76,8 @@ ContactNetwork contact_network_from(std::span<const PlainContact> contacts);
 // Simulation::setup()); the springs are copied, never changed. Throws SimulationError otherwise.
 template <class Model>
 void build_contact_network(ContactNetwork& out, const Model& model, const Box& box,
-                           const Particles& p, const PairList& list, const ContactHistory& history) {
+                           const Particles& p, const PairList& list,
+                           const ContactHistory& history) {
   const std::vector<Vec3>& springs = history.slots();
   if (springs.size() != list.pairs() || (list.rows() != 0 && list.rows() != p.size())) {
     throw SimulationError("contact network: " + std::to_string(springs.size()) +

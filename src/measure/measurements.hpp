@@ -30,6 +30,7 @@ struct Measurements {
   StressInvariants stress;             // p, tau, mu of the contact stress (as the paper)
   Mat3 kinetic_stress = Mat3::Zero();  // (1/V) sum m v (x) v of the peculiar velocities
   double kinetic_pressure = 0.0;       // tr / 3; the paper leaves it out of p, tau and mu
+  StressInvariants total_stress;       // of contact + kinetic (what the barostat controls)
   Fabric fabric;
   StressForceFabric stress_force_fabric;
 };

@@ -6,7 +6,7 @@
 
 namespace flowarrest {
 
-double packing_fraction(const Box& box, const Particles& particles) {
+double volume_fraction(const Box& box, const Particles& particles) {
   constexpr double pi = 3.14159265358979323846;
   double solid = 0.0;
   for (double d : particles.diameter) solid += pi / 6.0 * d * d * d;
@@ -24,8 +24,8 @@ std::vector<std::uint8_t> rattlers(const ContactNetwork& network, std::size_t pa
   std::vector<std::uint32_t> count(n, 0);
   for (std::size_t c = 0; c < nc; ++c) {
     if (network.i[c] >= n || network.j[c] >= n) {
-      throw InputError("contact " + std::to_string(c), std::to_string(network.i[c]) + "-" +
-                                                           std::to_string(network.j[c]),
+      throw InputError("contact " + std::to_string(c),
+                       std::to_string(network.i[c]) + "-" + std::to_string(network.j[c]),
                        "particle index not below the particle count " + std::to_string(n));
     }
     ++count[network.i[c]];
@@ -81,8 +81,7 @@ Coordination coordination(const ContactNetwork& network, std::size_t particle_co
   for (std::size_t k = 0; k < network.size(); ++k) {
     if (!removed[network.i[k]] && !removed[network.j[k]]) ++c.contacts_without_rattlers;
   }
-  c.rattler_fraction =
-      particle_count > 0 ? static_cast<double>(c.rattlers) / particle_count : 0.0;
+  c.rattler_fraction = particle_count > 0 ? static_cast<double>(c.rattlers) / particle_count : 0.0;
   const std::size_t remaining = particle_count - c.rattlers;
   c.z_without_rattlers =
       remaining > 0 ? 2.0 * static_cast<double>(c.contacts_without_rattlers) / remaining : 0.0;

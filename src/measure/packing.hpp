@@ -11,17 +11,17 @@
 namespace flowarrest {
 
 // phi = sum_i (pi/6) d_i^3 / V.
-double packing_fraction(const Box& box, const Particles& particles);
+double volume_fraction(const Box& box, const Particles& particles);
 
 struct Coordination {
-  std::size_t particles = 0;  // N
-  std::size_t contacts = 0;   // Nc: pairs with overlap > 0
-  double z = 0.0;             // 2 Nc / N
-  int min_contacts = 0;       // k of the rattler removal
-  std::size_t rattlers = 0;   // particles removed by the iterative rule
-  double rattler_fraction = 0.0;           // rattlers / N
+  std::size_t particles = 0;                  // N
+  std::size_t contacts = 0;                   // Nc: pairs with overlap > 0
+  double z = 0.0;                             // 2 Nc / N
+  int min_contacts = 0;                       // k of the rattler removal
+  std::size_t rattlers = 0;                   // particles removed by the iterative rule
+  double rattler_fraction = 0.0;              // rattlers / N
   std::size_t contacts_without_rattlers = 0;  // contacts between two remaining particles
-  double z_without_rattlers = 0.0;  // 2 Nc' / (N - rattlers); 0 when nothing remains
+  double z_without_rattlers = 0.0;            // 2 Nc' / (N - rattlers); 0 when nothing remains
 };
 
 // Rattlers: particles left with fewer than min_contacts contacts after repeatedly removing those

@@ -33,10 +33,18 @@ struct StressInvariants {
 StressInvariants stress_invariants(const Mat3& stress);
 
 // sqrt(X : X / 2), the norm in which tau and the fabric invariants are measured.
-inline double half_norm(const Mat3& x) { return std::sqrt(0.5 * x.cwiseProduct(x).sum()); }
+inline double half_norm(const Mat3& x) {
+  return std::sqrt(0.5 * x.cwiseProduct(x).sum());
+}
 // X : Y.
-inline double double_dot(const Mat3& x, const Mat3& y) { return x.cwiseProduct(y).sum(); }
-inline Mat3 symmetric_part(const Mat3& x) { return 0.5 * (x + x.transpose()); }
-inline Mat3 deviatoric_part(const Mat3& x) { return x - (x.trace() / 3.0) * Mat3::Identity(); }
+inline double double_dot(const Mat3& x, const Mat3& y) {
+  return x.cwiseProduct(y).sum();
+}
+inline Mat3 symmetric_part(const Mat3& x) {
+  return 0.5 * (x + x.transpose());
+}
+inline Mat3 deviatoric_part(const Mat3& x) {
+  return x - (x.trace() / 3.0) * Mat3::Identity();
+}
 
 }  // namespace flowarrest

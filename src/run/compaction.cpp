@@ -7,13 +7,6 @@
 
 namespace flowarrest {
 
-double volume_fraction(const Box& box, const Particles& particles) {
-  constexpr double pi = 3.14159265358979323846;
-  double solid = 0.0;
-  for (double d : particles.diameter) solid += pi / 6.0 * d * d * d;
-  return solid / box.volume();
-}
-
 State compact(State state, const SimulationSpec& spec, const CompactionSpec& compaction) {
   if (!(compaction.strain_rate > 0.0 && compaction.strain_rate * spec.dt < 0.01)) {
     throw InputError("strain_rate", std::to_string(compaction.strain_rate),

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "measure/packing.hpp"
 #include "particles/initial_state.hpp"
 #include "run/simulation.hpp"
 
@@ -19,7 +20,5 @@ struct CompactionSpec {
 // runs relax_steps steps in the fixed cell. Returns the positions and velocities; the contacts'
 // tangential springs are not part of a State and restart at zero in the next Simulation.
 State compact(State state, const SimulationSpec& spec, const CompactionSpec& compaction);
-
-double volume_fraction(const Box& box, const Particles& particles);
 
 }  // namespace flowarrest

@@ -1,4 +1,6 @@
 // Interval averaging of the shear rate and the arrest detector.
+#include "measure/arrest.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +11,6 @@
 #include <vector>
 
 #include "core/errors.hpp"
-#include "measure/arrest.hpp"
 
 namespace flowarrest {
 namespace {
@@ -96,9 +97,9 @@ TEST(ArrestDetector, LongerIntervalGivesFirstIntervalWhoseMeanIsBelow) {
 // Hand-made series (interval = one sample): above, a dip of 3 samples, above, then below.
 Series dip_then_arrest() {
   Series s;
-  const std::vector<double> rates = {1e-6, 5e-9, 2e-9, 0.5e-9, 0.8e-9, 0.9e-9, 3e-9,
-                                     2e-9, 0.9e-9, 0.5e-9, 0.2e-9, 0.1e-9, 0.1e-9, 0.1e-9,
-                                     0.1e-9, 0.1e-9, 0.1e-9, 0.1e-9};
+  const std::vector<double> rates = {1e-6,   5e-9,   2e-9,   0.5e-9, 0.8e-9, 0.9e-9,
+                                     3e-9,   2e-9,   0.9e-9, 0.5e-9, 0.2e-9, 0.1e-9,
+                                     0.1e-9, 0.1e-9, 0.1e-9, 0.1e-9, 0.1e-9, 0.1e-9};
   for (std::size_t k = 0; k < rates.size(); ++k) {
     s.t.push_back(static_cast<double>(k) * dt);
     s.rate.push_back(rates[k]);

@@ -1,5 +1,7 @@
 // The contact network from a state (read-only, forces as the force loop gives them), lattices of
 // touching spheres (R = I/3, a_c = 0, z = 6 and 12), and the stress invariants.
+#include "measure/contact_network.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 
 #include "contact/hooke_history.hpp"
 #include "contact/pair_forces.hpp"
-#include "measure/contact_network.hpp"
 #include "measure/fabric.hpp"
 #include "measure/measurements.hpp"
 #include "measure/packing.hpp"
@@ -43,7 +44,8 @@ Lattice simple_cubic(int m, const Box& box, double overlap) {
   std::int64_t id = 1;
   for (int a = 0; a < m; ++a)
     for (int b = 0; b < m; ++b)
-      for (int c = 0; c < m; ++c) l.particles.add(id++, 1.0 + overlap, unit_mass_density, Vec3(a, b, c));
+      for (int c = 0; c < m; ++c)
+        l.particles.add(id++, 1.0 + overlap, unit_mass_density, Vec3(a, b, c));
   return l;
 }
 
@@ -97,7 +99,9 @@ TEST(Lattice, SimpleCubicInTiltedCell) {
   expect_isotropic_lattice(simple_cubic(4, tilted, 1e-3), 6);
 }
 
-TEST(Lattice, FaceCentredCubic) { expect_isotropic_lattice(fcc(3, 1e-3), 12); }
+TEST(Lattice, FaceCentredCubic) {
+  expect_isotropic_lattice(fcc(3, 1e-3), 12);
+}
 
 TEST(Lattice, NoOverlapNoContacts) {
   Lattice l = simple_cubic(4, Box::cube(4.0), -1e-3);
@@ -144,7 +148,8 @@ TEST(ContactNetwork, ForcesAreThoseOfTheForceLoopAndTheStateIsUntouched) {
   model.mu_s = 0.5;  // with springs of 0.02 some contacts slide: the Coulomb branch is exercised
   const std::vector<Vec3> springs_before = d.history.slots();
 
-  const ContactNetwork network = contact_network(model, d.box, d.particles, d.list.pairs(), d.history);
+  const ContactNetwork network =
+      contact_network(model, d.box, d.particles, d.list.pairs(), d.history);
   EXPECT_EQ(d.history.slots(), springs_before);  // springs copied, never changed
 
   // The force loop on copies, without history update (as the network evaluates).
@@ -165,7 +170,8 @@ TEST(ContactNetwork, ForcesAreThoseOfTheForceLoopAndTheStateIsUntouched) {
     // The split: unit normal along r_ij, tangential part normal to it.
     EXPECT_NEAR(network.normal[c].norm(), 1.0, 1e-15);
     EXPECT_LT((network.normal[c] - network.branch[c].normalized()).norm(), 1e-15);
-    EXPECT_LT(std::abs(network.tangential_force[c].dot(network.normal[c])), 1e-15 * f.norm() + 1e-300);
+    EXPECT_LT(std::abs(network.tangential_force[c].dot(network.normal[c])),
+              1e-15 * f.norm() + 1e-300);
   }
   double diff = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) diff = std::max(diff, (force[i] - p.force[i]).norm());
@@ -179,9 +185,9 @@ TEST(ContactNetwork, RefusesAHistoryOfTheWrongSize) {
   DenseState d = dense_state();
   d.history.slots().pop_back();
   ContactNetwork network;
-  EXPECT_THROW(build_contact_network(network, HookeHistory{}, d.box, d.particles, d.list.pairs(),
-                                     d.history),
-               SimulationError);
+  EXPECT_THROW(
+      build_contact_network(network, HookeHistory{}, d.box, d.particles, d.list.pairs(), d.history),
+      SimulationError);
 }
 
 TEST(ContactNetwork, FromPlainContacts) {
@@ -282,11 +288,11 @@ TEST(Fabric, LammpsTangentialOption) {
   EXPECT_NEAR(f.lammps_tangential_force_tensor(1, 1), 0.0, 1e-15);
   const double f0 = w;  // (1/2)(w + w)
   EXPECT_NEAR(f.mean_normal_force, f0, 1e-15);
-  EXPECT_LT((f.lammps_tangential.tensor -
-             5.0 * deviatoric_part(f.lammps_tangential_force_tensor) / f0)
-                .cwiseAbs()
-                .maxCoeff(),
-            1e-15);
+  EXPECT_LT(
+      (f.lammps_tangential.tensor - 5.0 * deviatoric_part(f.lammps_tangential_force_tensor) / f0)
+          .cwiseAbs()
+          .maxCoeff(),
+      1e-15);
   // The vector form: H^t = (1/2) w (0,2,0) (x) (1,0,0), A^t = 5 sym(H^t) / f0.
   EXPECT_NEAR(f.tangential_force_tensor(1, 0), w, 1e-15);
   EXPECT_NEAR(f.tangential.tensor(0, 1), 2.5, 1e-14);
@@ -304,6 +310,8 @@ TEST(Measurements, CombinesTheParts) {
   EXPECT_EQ(m.coordination.contacts, network.size());
   EXPECT_EQ(m.coordination.min_contacts, 4);
   EXPECT_GT(m.kinetic_pressure, 0.0);
+  EXPECT_NEAR(m.total_stress.pressure, m.stress.pressure + m.kinetic_pressure,
+              1e-15 * m.stress.pressure);
   EXPECT_NEAR(m.stress.ratio, m.stress_force_fabric.ratio, 0.0);
   EXPECT_EQ(m.fabric.contacts, network.size());
   EXPECT_GT(m.fabric.min_weight_denominator, 0.0);

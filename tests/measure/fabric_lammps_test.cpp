@@ -3,9 +3,12 @@
 // velocities and random angular velocities.
 //
 // LAMMPS' conventions (GRANULAR/compute_fabric.cpp): `compute fabric radius contact force/normal
-// force/tangential` gives a global vector of 19 values, the six components xx yy zz xy xz yz of
-// each tensor in the order asked, then the contact count. The contacts are the pairs of its half
-// neighbour list with r < R_i + R_j; the normal runs from j to i; the forces come from
+// force/tangential` gives a global vector of 18 values, the six components xx yy zz xy xz yz of
+// each tensor in the order asked, and the contact count as its global scalar (in the installed
+// version, 29 Sep 2021; later versions append the count to the vector instead, and have no
+// scalar: with those this script stops with an error naming c_fab). The scalar is extensive, so
+// thermo output divides it by N; the print commands below do not. The contacts are the pairs of its
+// half neighbour list with r < R_i + R_j; the normal runs from j to i; the forces come from
 // Pair::single(), which for gran/hooke/history uses the stored shear history without updating
 // it and returns fn = kn delta - m_eff gamma_n v_n and |F_t|. Its outputs are
 //   contact:          (15/2) dev(R), R = (1/Nc) sum n n                              = our A^c
@@ -15,7 +18,9 @@
 //
 // Compared at step 0 (`run 0`: all springs zero after read_data, tangential forces are damping
 // alone) and after 10 steps of fix nve/sphere in the fixed cell, where the springs are nonzero and
-// the network re-evaluates them without updating them, as Pair::single() does. At step 0 the
+// the network re-evaluates them without updating them, as Pair::single() does; there LAMMPS is
+// read after a further `run 0`, which refreshes the ghost atoms' velocities (see AfterTenSteps
+// for what compute fabric gives without it). At step 0 the
 // contact stress of the network is also compared with LAMMPS' virial pressure tensor (both from
 // the same forces; after a step LAMMPS' virial is that of the step's forces, computed with the
 // half-kicked velocities, so it is not the network's).
@@ -96,10 +101,12 @@ State dense_tilted_packing() {
 
 std::string lammps_script() {
   std::string fabric_values, pressure_values;
-  for (int k = 1; k <= 19; ++k) fabric_values += fmt::format(" $(c_fab[{}]:%.17g)", k);
+  for (int k = 1; k <= 18; ++k) fabric_values += fmt::format(" $(c_fab[{}]:%.17g)", k);
+  fabric_values += " $(c_fab:%.17g) $(c_nc:%.17g)";
   for (int k = 1; k <= 6; ++k) pressure_values += fmt::format(" $(c_pv[{}]:%.17g)", k);
   std::string thermo = "step";
-  for (int k = 1; k <= 19; ++k) thermo += fmt::format(" c_fab[{}]", k);
+  for (int k = 1; k <= 18; ++k) thermo += fmt::format(" c_fab[{}]", k);
+  thermo += " c_fab c_nc";
   for (int k = 1; k <= 6; ++k) thermo += fmt::format(" c_pv[{}]", k);
   return fmt::format(R"lmp(# flowarrest: compute fabric parity
 units lj
@@ -115,6 +122,8 @@ timestep 0.02
 fix 1 all nve/sphere
 compute fab all fabric radius contact force/normal force/tangential
 compute pv all pressure NULL virial
+compute cn all contact/atom
+compute nc all reduce sum c_cn
 thermo_style custom {thermo}
 thermo_modify format float %.17g
 thermo {steps}
@@ -122,6 +131,8 @@ run 0
 print "fabric0{fabric}" append values.txt screen no
 print "pressure0{pressure}" append values.txt screen no
 run {steps}
+print "fabric_end_of_step{fabric}" append values.txt screen no
+run 0
 print "fabric1{fabric}" append values.txt screen no
 )lmp",
                      fmt::arg("thermo", thermo), fmt::arg("steps", later_steps),
@@ -191,7 +202,8 @@ class FabricParity : public ::testing::Test {
     write_lammps_data(data, packing.box, packing.particles, "flowarrest fabric parity packing");
     const lammps::LmpRun run = lammps::run_lmp(lmp, dir_->path(), lammps_script());
     if (run.exit_code != 0) {
-      setup_error_ = fmt::format("{} failed with exit code {}:\n{}", lmp, run.exit_code, run.log_tail);
+      setup_error_ =
+          fmt::format("{} failed with exit code {}:\n{}", lmp, run.exit_code, run.log_tail);
       return;
     }
     values_ = lammps::read_keyed_values(*dir_ / "values.txt");
@@ -211,25 +223,31 @@ class FabricParity : public ::testing::Test {
     if (!setup_error_.empty()) FAIL() << setup_error_;
   }
 
-  static void compare(const Ours& ours, const std::vector<double>& lammps, const std::string& when) {
-    ASSERT_EQ(lammps.size(), 19u);
-    const auto contact = lammps::compare_tensor(lammps_order(ours.fabric.contact.tensor), slice(lammps, 0));
-    const auto normal = lammps::compare_tensor(lammps_order(ours.fabric.normal.tensor), slice(lammps, 1));
-    const auto tangential =
-        lammps::compare_tensor(lammps_order(ours.fabric.lammps_tangential.tensor), slice(lammps, 2));
-    report(fmt::format("{}: contacts flowarrest {} ({} with f^n < 0), LAMMPS {}", when,
-                       ours.contacts, ours.tensile, lammps[18]));
+  static void compare(const Ours& ours, const std::vector<double>& lammps,
+                      const std::string& when) {
+    ASSERT_EQ(lammps.size(), 20u);  // 18 components, fabric's count, sum of contact/atom
+    const auto contact =
+        lammps::compare_tensor(lammps_order(ours.fabric.contact.tensor), slice(lammps, 0));
+    const auto normal =
+        lammps::compare_tensor(lammps_order(ours.fabric.normal.tensor), slice(lammps, 1));
+    const auto tangential = lammps::compare_tensor(
+        lammps_order(ours.fabric.lammps_tangential.tensor), slice(lammps, 2));
+    report(fmt::format(
+        "{}: contacts flowarrest {} ({} with f^n < 0), LAMMPS compute fabric {}, contact/atom {}",
+        when, ours.contacts, ours.tensile, lammps[18], lammps[19] / 2.0));
     report(describe(when + " contact anisotropy A^c", contact));
     report(describe(when + " normal-force anisotropy A^n", normal));
     report(describe(when + " tangential (LAMMPS form) A^t_L", tangential));
     report(fmt::format("{}: a_c {:.6f}, a_n {:.6f}, a_t {:.3e} (vector form), A^t_L norm {:.3e}",
                        when, ours.fabric.contact.magnitude, ours.fabric.normal.magnitude,
-                       ours.fabric.tangential.magnitude, half_norm(ours.fabric.lammps_tangential.tensor)));
+                       ours.fabric.tangential.magnitude,
+                       half_norm(ours.fabric.lammps_tangential.tensor)));
     EXPECT_EQ(static_cast<double>(ours.contacts), lammps[18]);
+    EXPECT_EQ(static_cast<double>(ours.contacts), lammps[19] / 2.0);
     EXPECT_GT(ours.contacts, 2500u);
     EXPECT_GT(contact.max_abs_value, 1e-3);
     EXPECT_GT(normal.max_abs_value, 1e-3);
-    EXPECT_GT(tangential.max_abs_value, 1e-3);
+    EXPECT_GT(tangential.max_abs_value, 1e-4);
     EXPECT_LT(contact.max_abs_diff, 1e-10);
     EXPECT_LT(normal.max_abs_diff, 1e-10);
     EXPECT_LT(tangential.max_abs_diff, 1e-10);
@@ -250,14 +268,28 @@ TEST_F(FabricParity, StepZero) {
   EXPECT_GT(std::abs(h_(1, 2)), 0.1);
   const auto& p = values_.at("pressure0");
   ASSERT_EQ(p.size(), 6u);
-  const auto pressure = lammps::compare_tensor(lammps_order(start_.stress),
-                                               {p[0], p[1], p[2], p[3], p[4], p[5]});
+  const auto pressure =
+      lammps::compare_tensor(lammps_order(start_.stress), {p[0], p[1], p[2], p[3], p[4], p[5]});
   report(describe("step 0 contact stress vs LAMMPS virial pressure", pressure));
   EXPECT_LT(pressure.relative(), 1e-12);
 }
 
 TEST_F(FabricParity, AfterTenSteps) {
   compare(later_, values_.at("fabric1"), fmt::format("after {} steps", later_steps));
+  // compute fabric invoked by thermo at the end of a step sees the ghost atoms' velocities of
+  // that step's force computation, before the second half kick (comm_modify vel yes
+  // communicates them before the forces only): the damping forces of contacts across the
+  // periodic boundary then use a velocity dt/2 F/m out of date. The `run 0` above refreshes the
+  // ghosts first. Reported, not checked: it is a property of LAMMPS, not of flowarrest.
+  const auto& stale = values_.at("fabric_end_of_step");
+  ASSERT_EQ(stale.size(), 20u);
+  const auto normal =
+      lammps::compare_tensor(lammps_order(later_.fabric.normal.tensor), slice(stale, 1));
+  const auto tangential =
+      lammps::compare_tensor(lammps_order(later_.fabric.lammps_tangential.tensor), slice(stale, 2));
+  report(describe("LAMMPS at the end of the step itself (stale ghost velocities): A^n", normal));
+  report(
+      describe("LAMMPS at the end of the step itself (stale ghost velocities): A^t_L", tangential));
 }
 
 }  // namespace

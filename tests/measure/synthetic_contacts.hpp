@@ -3,8 +3,8 @@
 //
 //   P(n) = (1 + A^c:nn) / (4 pi)                              (contact normals)
 //   f^n(n) = f0 (1 + A^n:nn) * xi                              (xi: mean-one noise)
-//   f^t_i(n) = f0 (A^t_ik n_k - (A^t:nn) n_i) + eta            (eta: zero-mean noise in the tangent plane)
-//   branch r = l n, l uniform in [branch_min, branch_max]
+//   f^t_i(n) = f0 (A^t_ik n_k - (A^t:nn) n_i) + eta            (eta: zero-mean noise in the tangent
+//   plane) branch r = l n, l uniform in [branch_min, branch_max]
 //
 // The random numbers come from std::mt19937_64 (whose sequence the standard fixes) turned into
 // doubles by hand, so every platform draws the same contacts.
@@ -64,9 +64,8 @@ class ContactSampler {
   // Appends one contact to the network.
   void add_contact(ContactNetwork& network) {
     const Vec3 n = normal();
-    const double fn =
-        spec_.f0 * (1.0 + n.dot(spec_.an * n)) *
-        uniform(1.0 - spec_.normal_noise, 1.0 + spec_.normal_noise);
+    const double fn = spec_.f0 * (1.0 + n.dot(spec_.an * n)) *
+                      uniform(1.0 - spec_.normal_noise, 1.0 + spec_.normal_noise);
     Vec3 ft = spec_.f0 * (spec_.at * n - n.dot(spec_.at * n) * n);
     Vec3 eta(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0));
     eta -= eta.dot(n) * n;

@@ -123,7 +123,8 @@ Sampled sample(const DistributionSpec& spec, std::uint64_t seed) {
 
 // Each component of the estimate within 3 standard errors of the truth; returns the largest
 // |error| / SE seen.
-double expect_tensor_near(const Sampled& s, int offset, const Mat3& truth, const std::string& name) {
+double expect_tensor_near(const Sampled& s, int offset, const Mat3& truth,
+                          const std::string& name) {
   const auto t = components(truth);
   double worst = 0.0;
   for (int k = 0; k < 6; ++k) {
@@ -172,8 +173,9 @@ TEST(SyntheticFabric, RecoversKnownAnisotropies) {
   double worst_unweighted = 0.0;
   const auto truth = components(spec.an);
   for (int k = 0; k < 6; ++k) {
-    worst_unweighted = std::max(worst_unweighted, std::abs(s.value[k_an_unweighted + k] - truth[k]) /
-                                                      s.standard_error[k_an_unweighted + k]);
+    worst_unweighted =
+        std::max(worst_unweighted, std::abs(s.value[k_an_unweighted + k] - truth[k]) /
+                                       s.standard_error[k_an_unweighted + k]);
   }
   report(fmt::format("unweighted A^n: largest |error|/SE {:.1f}", worst_unweighted));
   EXPECT_GT(worst_unweighted, 20.0);
@@ -186,10 +188,11 @@ TEST(SyntheticFabric, IsotropicSampleHasNoAnisotropy) {
   const double zn = expect_tensor_near(s, k_an, Mat3::Zero(), "A^n");
   const double zt = expect_tensor_near(s, k_at, Mat3::Zero(), "A^t");
   EXPECT_LT(std::abs(s.value[k_f0] - 1.0), 3.0 * s.standard_error[k_f0]);
-  report(fmt::format(
-      "isotropic sample (1e6 contacts): largest |component|/SE: A^c {:.2f}, A^n {:.2f}, A^t {:.2f}; "
-      "SE of A^c_xx {:.2e}",
-      zc, zn, zt, s.standard_error[k_ac]));
+  report(
+      fmt::format("isotropic sample (1e6 contacts): largest |component|/SE: A^c {:.2f}, A^n "
+                  "{:.2f}, A^t {:.2f}; "
+                  "SE of A^c_xx {:.2e}",
+                  zc, zn, zt, s.standard_error[k_ac]));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -272,8 +275,8 @@ void check_relation(const Sampled& s, const Exact& e, bool coaxial, const std::s
       "{}: mu {:.5f} +- {:.5f} (exact {:.5f}); mu - (2/5)(a_c + a_n + 3/2 a_t): norm form "
       "{:+.5f} +- {:.5f} (exact {:+.5f}, bound {:.5f}), projection form {:+.5f} +- {:.5f} (exact "
       "{:+.5f}, bound {:.5f})",
-      name, mu, mu_se, e.mu, diff_mag, se_mag, e.mu - e.mu1_magnitude, e.bound_magnitude,
-      diff_proj, se_proj, e.mu - e.mu1_projection, e.bound_projection));
+      name, mu, mu_se, e.mu, diff_mag, se_mag, e.mu - e.mu1_magnitude, e.bound_magnitude, diff_proj,
+      se_proj, e.mu - e.mu1_projection, e.bound_projection));
   // The measured mu is that of the distributions.
   EXPECT_LT(std::abs(mu - e.mu), 3.0 * mu_se);
   // The projection form holds within the second-order bound in every case ...
