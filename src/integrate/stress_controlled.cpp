@@ -121,7 +121,10 @@ Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
 void StressControlledIntegrator::reset_reference(const Box& box) {
   reference_h_ = box.h();
   reference_volume_ = box.volume();
-  const Mat3 h0_inv = box.h_inv();
+  update_reference_stress(box.h_inv());
+}
+
+void StressControlledIntegrator::update_reference_stress(const Mat3& h0_inv) {
   // Eq. 8: Sigma = V0 H0^-1 (sigma_a - p_a I) H0^-T.
   sigma_ = reference_volume_ * h0_inv *
            (spec_.applied_stress - target_pressure_ * Mat3::Identity()) * h0_inv.transpose();
@@ -209,6 +212,43 @@ Box StressControlledIntegrator::moved_half(const Box& box) const {
   return Box(moved, lo);
 }
 
+namespace {
+
+// The map x -> a x + b that takes Cartesian positions in `from` to the same fractional
+// coordinates in `to` (a = H_to H_from^-1, upper triangular).
+struct AffineMap {
+  double a00, a01, a02, a11, a12, a22;
+  Vec3 b;
+  AffineMap(const Box& from, const Box& to) {
+    const Mat3 a = to.h() * from.h_inv();
+    a00 = a(0, 0), a01 = a(0, 1), a02 = a(0, 2), a11 = a(1, 1), a12 = a(1, 2), a22 = a(2, 2);
+    b = to.origin() - apply_linear(from.origin());
+  }
+  Vec3 apply_linear(const Vec3& x) const {
+    return Vec3(a00 * x.x() + a01 * x.y() + a02 * x.z(), a11 * x.y() + a12 * x.z(), a22 * x.z());
+  }
+  Vec3 operator()(const Vec3& x) const { return apply_linear(x) + b; }
+};
+
+// LAMMPS nh_v_press: v scaled by exp(-(omega_dot_kk + tr/3N) dt/4), the off-diagonal coupling
+// -omega_dot v dt/2 (upper triangle, x first), and the scaling again.
+struct VelocityScaling {
+  Vec3 scale;
+  double exy, exz, eyz, half;
+  VelocityScaling(const Mat3& e, double mtk_rate, double dt)
+      : scale(std::exp(-0.25 * dt * (e(0, 0) + mtk_rate)), std::exp(-0.25 * dt * (e(1, 1) + mtk_rate)),
+              std::exp(-0.25 * dt * (e(2, 2) + mtk_rate))),
+        exy(e(0, 1)), exz(e(0, 2)), eyz(e(1, 2)), half(0.5 * dt) {}
+  void operator()(Vec3& v) const {
+    v = v.cwiseProduct(scale);
+    v.x() += -half * (v.y() * exy + v.z() * exz);
+    v.y() += -half * v.z() * eyz;
+    v = v.cwiseProduct(scale);
+  }
+};
+
+}  // namespace
+
 void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& virial) {
   if (!ready_) throw SimulationError("stress-controlled integrator: first_half before setup");
   ++steps_;
@@ -218,30 +258,21 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
   }
   kick_cell(box, virial, kinetic_tensor_);
 
+  // The cell moves by half a step, the spheres drift, the cell moves by the other half (LAMMPS:
+  // remap, nve_x, remap), the spheres carried in fractional coordinates by each half.
   const Box middle = moved_half(box);
   const Box end = moved_half(middle);
-  const Mat3& e = cell_velocity_;
+  const AffineMap to_middle(box, middle), to_end(middle, end);
+  const VelocityScaling scale(cell_velocity_, mtk_rate_, dt_);
   const double half = 0.5 * dt_;
-  const double quarter = 0.25 * dt_;
-  const Vec3 scale(std::exp(-quarter * (e(0, 0) + mtk_rate_)), std::exp(-quarter * (e(1, 1) + mtk_rate_)),
-                   std::exp(-quarter * (e(2, 2) + mtk_rate_)));
-  const double exy = e(0, 1), exz = e(0, 2), eyz = e(1, 2);
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3& v = p.velocity[i];
-    // Barostat scaling of v (LAMMPS nh_v_press): exp(-(omega_dot + tr/3N) dt/4), the
-    // off-diagonal coupling -omega_dot v dt/2, and the scaling again.
-    v = v.cwiseProduct(scale);
-    v.x() += -half * (v.y() * exy + v.z() * exz);
-    v.y() += -half * v.z() * eyz;
-    v = v.cwiseProduct(scale);
-    // Kick (nve_v, with omega as nve/sphere).
+    scale(v);
     v += (half / p.mass[i]) * p.force[i];
     p.omega[i] += (half / p.inertia[i]) * p.torque[i];
-    // Half a step of the cell carrying the sphere, the drift, and the other half.
     Vec3& r = p.position[i];
-    r = middle.cartesian(box.fractional(r));
-    r += dt_ * v;
-    r = end.cartesian(middle.fractional(r));
+    r = to_middle(r) + dt_ * v;
+    r = to_end(r);
   }
   box = end;
   velocity_gradient_integral_ += dt_ * cell_velocity_;
@@ -249,31 +280,42 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
 }
 
 void StressControlledIntegrator::second_half(const Box& box, Particles& p, const Mat3& virial) {
-  const Mat3& e = cell_velocity_;
+  const VelocityScaling scale(cell_velocity_, mtk_rate_, dt_);
   const double half = 0.5 * dt_;
-  const double quarter = 0.25 * dt_;
-  const Vec3 scale(std::exp(-quarter * (e(0, 0) + mtk_rate_)), std::exp(-quarter * (e(1, 1) + mtk_rate_)),
-                   std::exp(-quarter * (e(2, 2) + mtk_rate_)));
-  const double exy = e(0, 1), exz = e(0, 2), eyz = e(1, 2);
+  // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities
+  // (summed in the same pass).
+  double t[6] = {0, 0, 0, 0, 0, 0};
+  const bool rotation = spec_.rotational_kinetic_stress;
   for (std::size_t i = 0; i < p.size(); ++i) {
     Vec3& v = p.velocity[i];
     v += (half / p.mass[i]) * p.force[i];
-    p.omega[i] += (half / p.inertia[i]) * p.torque[i];
-    v = v.cwiseProduct(scale);
-    v.x() += -half * (v.y() * exy + v.z() * exz);
-    v.y() += -half * v.z() * eyz;
-    v = v.cwiseProduct(scale);
+    Vec3& w = p.omega[i];
+    w += (half / p.inertia[i]) * p.torque[i];
+    scale(v);
+    const double m = p.mass[i];
+    t[0] += m * v.x() * v.x();
+    t[1] += m * v.y() * v.y();
+    t[2] += m * v.z() * v.z();
+    t[3] += m * v.x() * v.y();
+    t[4] += m * v.x() * v.z();
+    t[5] += m * v.y() * v.z();
+    if (rotation) {
+      const double inertia = p.inertia[i];
+      t[0] += inertia * w.x() * w.x();
+      t[1] += inertia * w.y() * w.y();
+      t[2] += inertia * w.z() * w.z();
+      t[3] += inertia * w.x() * w.y();
+      t[4] += inertia * w.x() * w.z();
+      t[5] += inertia * w.y() * w.z();
+    }
   }
-  // As LAMMPS' final_integrate: the kinetic tensor of the velocities after the scaling.
-  kinetic_tensor_ = kinetic_of(p);
+  kinetic_tensor_ << t[0], t[3], t[4], t[3], t[1], t[5], t[4], t[5], t[2];
   kick_cell(box, virial, kinetic_tensor_);
 }
 
 void StressControlledIntegrator::on_flip(const CellFlip& flip) {
   reference_h_ = reference_h_ * flip.basis.cast<double>();
-  const Mat3 h0_inv = reference_h_.inverse();
-  sigma_ = reference_volume_ * h0_inv *
-           (spec_.applied_stress - target_pressure_ * Mat3::Identity()) * h0_inv.transpose();
+  update_reference_stress(reference_h_.inverse());
 }
 
 Mat3 StressControlledIntegrator::drag_stress(const Box& box) const {

@@ -124,6 +124,7 @@ class StressControlledIntegrator {
  private:
   Mat3 kinetic_of(const Particles& p) const;
   void reset_reference(const Box& box);
+  void update_reference_stress(const Mat3& h0_inv);
   void kick_cell(const Box& box, const Mat3& virial, const Mat3& kinetic);
   // One half-step (dt/2) of dH/dt = omega_dot H in LAMMPS' time-symmetric order.
   Box moved_half(const Box& box) const;

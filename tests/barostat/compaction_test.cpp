@@ -1,7 +1,7 @@
 // The paper's protocol from the dilute gas: N = 1000 frictional spheres (mu_s = 1) at rest at
 // phi = 0.05 under p_a = 1e-4 and tau_a / p_a = 0.3, with the cell of physics.md in LAMMPS' form
 // (Pdamp 10, ptemp 1, drag 0.01, i.e. gamma_box = 2e-3). The gas compacts to phi > 0.55, and the
-// packing's contact pressure, averaged over the last 1000 time units of a 3000-unit run, is within
+// packing's contact pressure, averaged over the last 2000 time units of a 4000-unit run, is within
 // 5% of p_a. The drag's and the kinetic shares of the stress are reported.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -33,7 +33,7 @@ TEST(Compaction, ReachesDensePackingAtAppliedPressure) {
       StressControlSpec::paper_stress(p_a, tau_a), gas.n, 10.0, 1.0, 0.01);
   Simulation sim(State{initial.box, initial.particles, 0}, spec);
   sim.setup();
-  const std::uint64_t steps = 150000, window = 50000, every = 5000;  // t = 3000, last 1000
+  const std::uint64_t steps = 200000, window = 100000, every = 10000;  // t = 4000, last 2000
   Mat3 contact_sum = Mat3::Zero(), drag_sum = Mat3::Zero(), kinetic_sum = Mat3::Zero();
   Mat3 integral_at = Mat3::Zero();
   double phi_max = 0.0, phi_at_max_pressure = 0.0, p_max = 0.0;
@@ -71,7 +71,7 @@ TEST(Compaction, ReachesDensePackingAtAppliedPressure) {
   const auto rate = mean_strain_rate(window_start_integral,
                                      sim.stress_control()->velocity_gradient_integral(), window * spec.dt);
   report(fmt::format(
-      "compaction to t = 3000: phi {:.4f} (max {:.4f}); mean over the last 1000: contact pressure "
+      "compaction to t = 4000: phi {:.4f} (max {:.4f}); mean over the last 2000: contact pressure "
       "{:.4e} ({:+.2f}% of p_a), kinetic pressure {:.2e}, drag pressure {:.2e}, contact mu {:.3f}, "
       "contact P_xy {:.3e}, drag P_xy {:.3e}, gamma_dot {:.2e}; peak contact pressure {:.2e} at "
       "phi {:.3f}",

@@ -301,8 +301,10 @@ int flips_in(const std::vector<CellSample>& series) {
   return flips;
 }
 
-TEST_F(NphSphereParity, FlipsAgreeUntilTheFirstFlip) {
+// Its own LAMMPS run, apart from the fixture's (so that it does not wait for the long runs).
+TEST(NphSphereFlips, AgreeUntilTheFirstFlip) {
   const std::string lmp = lammps::find_lmp();
+  ASSERT_FALSE(lmp.empty()) << "LAMMPS not found: put `lmp` on PATH (or set FLOWARREST_LMP)";
   GasSpec gas;
   gas.n = 200;
   gas.volume_fraction = 0.05;

@@ -104,7 +104,7 @@ TEST(StressControlledIntegrator, FreeSphereSlowsDownWithTheCell) {
   const Vec3 expected = expm(-rate * t) * v0;
   const double error = (p.velocity[0] - expected).norm() / v0.norm();
   std::cout << "free sphere velocity after " << steps << " steps: relative error " << error << "\n";
-  // First order too (2.7e-6, halving with dt): LAMMPS' off-diagonal coupling drops the
+  // First order too (3.9e-6 here, halving with dt): LAMMPS' off-diagonal coupling drops the
   // dt^2 L_xy L_yz term of exp(-L dt/2).
   EXPECT_LT(error, 5e-6);
   EXPECT_LT((cell.cell_velocity() - e).cwiseAbs().maxCoeff(), 1e-30);
