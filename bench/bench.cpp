@@ -18,6 +18,7 @@
 #include "core/errors.hpp"
 #include "io/lammps_data.hpp"
 #include "measure/energy.hpp"
+#include "measure/stress.hpp"
 #include "run/compaction.hpp"
 #include "run/simulation.hpp"
 
@@ -29,6 +30,10 @@ struct Options {
   double mu_s = 1.0;
   double dt = 0.02;
   double skin = 0.3;
+  // Run the cell under stress control (fix nph/sphere semantics) instead of fixed: the applied
+  // pressure is the state's own contact pressure, with a shear stress of 0.3 times it, so the
+  // packing stays dense and the timing compares like with like.
+  bool stress_control = false;
 };
 
 void bench(const Options& o) {
@@ -41,6 +46,14 @@ void bench(const Options& o) {
   spec.contact.mu_s = o.mu_s;
   spec.dt = o.dt;
   spec.skin = o.skin;
+  if (o.stress_control) {
+    Simulation probe(State{file.box, file.particles, 0}, spec);
+    probe.setup();
+    const double p = contact_stress(probe.contact_sums().virial, file.box).trace() / 3.0;
+    spec.stress_control = StressControlSpec::lammps_nph_sphere(
+        StressControlSpec::paper_stress(p, 0.3 * p), n, /*Pdamp=*/10.0, /*ptemp=*/1.0,
+        /*drag=*/0.01);
+  }
   Simulation sim(State{file.box, std::move(file.particles), 0}, spec);
   sim.setup();
   const std::uint64_t builds_at_setup = sim.neighbors().builds();
@@ -54,10 +67,10 @@ void bench(const Options& o) {
   const double to_ns = 1e9 / (static_cast<double>(n) * static_cast<double>(o.steps));
   const double other = seconds - t.total();
   // One line, key=value, parsed by run_benchmark.sh.
-  fmt::print("flowarrest_bench n={} steps={} phi={:.6f} contacts={} seconds={:.6f} "
+  fmt::print("flowarrest_bench cell={} n={} steps={} phi={:.6f} contacts={} seconds={:.6f} "
              "ns_per_particle_step={:.3f} neighbor_ns={:.3f} force_ns={:.3f} integrate_ns={:.3f} "
              "other_ns={:.3f} neighbor_builds={} ke_per_particle={:.6e}\n",
-             n, o.steps, phi, sim.contact_sums().contacts, seconds, seconds * to_ns,
+             o.stress_control ? "stress-controlled" : "fixed", n, o.steps, phi, sim.contact_sums().contacts, seconds, seconds * to_ns,
              t.seconds(Phase::neighbor) * to_ns, t.seconds(Phase::force) * to_ns,
              t.seconds(Phase::integrate) * to_ns, other * to_ns,
              sim.neighbors().builds() - builds_at_setup,
@@ -76,6 +89,8 @@ int main(int argc, char** argv) {
   app.add_option("--mu-s", o.mu_s, "sliding friction coefficient")->check(CLI::NonNegativeNumber);
   app.add_option("--dt", o.dt, "time step, tau0")->check(CLI::PositiveNumber);
   app.add_option("--skin", o.skin, "neighbour-list skin, d")->check(CLI::PositiveNumber);
+  app.add_flag("--stress-control", o.stress_control,
+               "stress-controlled cell (applied pressure = the state's, tau/p = 0.3)");
   try {
     app.parse(argc, argv);
     bench(o);
