@@ -16,6 +16,8 @@ option(FLOWARREST_BENCH "Build the benchmark driver" ON)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(FLOWARREST_NATIVE)

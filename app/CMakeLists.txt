@@ -1,2 +1,5 @@
-add_executable(flowarrest main.cpp demo_command.cpp)
+add_executable(flowarrest main.cpp demo_command.cpp run_command.cpp progress.cpp plot_command.cpp)
 target_link_libraries(flowarrest PRIVATE flowarrest_engine CLI11::CLI11)
+target_compile_definitions(flowarrest PRIVATE FLOWARREST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+install(TARGETS flowarrest RUNTIME DESTINATION bin)
+install(FILES ${PROJECT_SOURCE_DIR}/python/plot_run.py DESTINATION share/flowarrest/python)

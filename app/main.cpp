@@ -8,11 +8,15 @@
 
 #include "core/errors.hpp"
 #include "demo_command.hpp"
+#include "plot_command.hpp"
+#include "run_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"flowarrest: stress-controlled simulations of frictional granular flow and arrest"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "flowarrest 0.1.0");
+  flowarrest::app::add_run_commands(app);
+  flowarrest::app::add_plot_command(app);
   flowarrest::app::add_demo_command(app);
   try {
     app.parse(argc, argv);

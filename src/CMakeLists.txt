@@ -20,9 +20,11 @@ add_library(flowarrest_engine
   io/lammps_data.cpp
   run/simulation.cpp
   run/compaction.cpp
+  io/config.cpp io/timeseries.cpp io/snapshot_dump.cpp io/checkpoint.cpp run/protocol.cpp run/run_directory.cpp run/summary.cpp
 )
 target_include_directories(flowarrest_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flowarrest_engine PUBLIC Eigen3::Eigen fmt::fmt)
+target_link_libraries(flowarrest_engine PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_compile_definitions(flowarrest_engine PRIVATE FLOWARREST_VERSION="${PROJECT_VERSION}")
 # The engine's vectors have three components: Eigen's SIMD packets of two only add shuffles
 # there (measured: the force loop is ~10% faster with plain scalar code).
 target_compile_definitions(flowarrest_engine PUBLIC EIGEN_DONT_VECTORIZE)

@@ -345,4 +345,36 @@ double StressControlledIntegrator::conserved_quantity(const Box& box, const Part
   return 0.5 * kinetic + potential_energy + cell_energy(box);
 }
 
+StressControlledIntegrator::Snapshot StressControlledIntegrator::snapshot() const {
+  return Snapshot{n_,
+                  fixed_point_,
+                  cell_velocity_,
+                  mtk_rate_,
+                  reference_h_,
+                  reference_volume_,
+                  sigma_,
+                  internal_stress_,
+                  kinetic_tensor_,
+                  velocity_gradient_integral_,
+                  elapsed_time_,
+                  steps_,
+                  ready_};
+}
+
+void StressControlledIntegrator::restore(const Snapshot& s) {
+  n_ = static_cast<std::size_t>(s.particles);
+  fixed_point_ = s.fixed_point;
+  cell_velocity_ = s.cell_velocity;
+  mtk_rate_ = s.mtk_rate;
+  reference_h_ = s.reference_h;
+  reference_volume_ = s.reference_volume;
+  sigma_ = s.reference_stress;
+  internal_stress_ = s.internal_stress;
+  kinetic_tensor_ = s.kinetic_tensor;
+  velocity_gradient_integral_ = s.velocity_gradient_integral;
+  elapsed_time_ = s.elapsed_time;
+  steps_ = s.steps;
+  ready_ = s.ready;
+}
+
 }  // namespace flowarrest

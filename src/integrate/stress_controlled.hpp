@@ -121,6 +121,26 @@ class StressControlledIntegrator {
   // act or the rotational kinetic stress is off, up to the integration error.
   double conserved_quantity(const Box& box, const Particles& p, double potential_energy) const;
 
+  // The integrator's dynamic state, for checkpoints (io/checkpoint.hpp): restore() of a
+  // snapshot() on an integrator made with the same spec and dt continues bitwise as the original.
+  struct Snapshot {
+    std::uint64_t particles = 0;
+    Vec3 fixed_point = Vec3::Zero();
+    Mat3 cell_velocity = Mat3::Zero();
+    double mtk_rate = 0.0;
+    Mat3 reference_h = Mat3::Identity();
+    double reference_volume = 0.0;
+    Mat3 reference_stress = Mat3::Zero();
+    Mat3 internal_stress = Mat3::Zero();
+    Mat3 kinetic_tensor = Mat3::Zero();
+    Mat3 velocity_gradient_integral = Mat3::Zero();
+    double elapsed_time = 0.0;
+    std::uint64_t steps = 0;
+    bool ready = false;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& snapshot);
+
  private:
   Mat3 kinetic_of(const Particles& p) const;
   void reset_reference(const Box& box);

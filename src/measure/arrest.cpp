@@ -102,6 +102,11 @@ ArrestDetector::ArrestDetector(double threshold, double hold_time)
   }
 }
 
+ArrestDetector::ArrestDetector(double threshold, double hold_time, const ArrestStatus& status)
+    : ArrestDetector(threshold, hold_time) {
+  status_ = status;
+}
+
 const ArrestStatus& ArrestDetector::observe(const IntervalMean& interval) {
   if (arrested()) return status_;
   ++status_.intervals;

@@ -95,6 +95,9 @@ class ArrestDetector {
  public:
   // Throws InputError unless threshold > 0 and hold_time >= 0.
   explicit ArrestDetector(double threshold = 1e-9, double hold_time = 0.0);
+  // A detector that goes on from `status` (e.g. read from a checkpoint): observe() then behaves
+  // as the detector that reached that status. Throws InputError as above.
+  ArrestDetector(double threshold, double hold_time, const ArrestStatus& status);
   // The next interval, in time order. Once arrested, the status no longer changes.
   const ArrestStatus& observe(const IntervalMean& interval);
   const ArrestStatus& status() const { return status_; }

@@ -140,4 +140,32 @@ bool NeighborList::needs_rebuild(const Box& box, const Particles& particles) con
   return 2.0 * std::sqrt(max_sq) + deformation * (max_contact_ + skin_) >= skin_;
 }
 
+NeighborList::Snapshot NeighborList::snapshot() const {
+  return Snapshot{list_, built_positions_, built_h_inv_, max_contact_, builds_};
+}
+
+void NeighborList::restore(Snapshot snapshot) {
+  const PairList& l = snapshot.list;
+  const std::size_t rows = l.rows();
+  const bool consistent =
+      (l.row_start.empty() ||
+       (l.row_start.front() == 0 && l.row_start.back() == l.partner.size())) &&
+      l.image.size() == l.partner.size() &&
+      (rows == 0 || rows == snapshot.built_positions.size()) &&
+      std::is_sorted(l.row_start.begin(), l.row_start.end()) &&
+      std::all_of(l.partner.begin(), l.partner.end(),
+                  [&](std::uint32_t j) { return j < snapshot.built_positions.size(); }) &&
+      std::all_of(l.image.begin(), l.image.end(), [](std::uint8_t c) { return c < image_codes; });
+  if (!consistent) {
+    throw InputError("neighbor list", std::to_string(l.partner.size()) + " pairs",
+                     "inconsistent rows, partners or image codes");
+  }
+  list_ = std::move(snapshot.list);
+  previous_ = PairList{};
+  built_positions_ = std::move(snapshot.built_positions);
+  built_h_inv_ = snapshot.built_h_inv;
+  max_contact_ = snapshot.max_contact;
+  builds_ = snapshot.builds;
+}
+
 }  // namespace flowarrest

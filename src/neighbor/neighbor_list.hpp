@@ -34,6 +34,20 @@ class NeighborList {
   // valid while 2 max|u| + |A - I| (c + skin) < skin, with c the largest contact distance.
   bool needs_rebuild(const Box& box, const Particles& particles) const;
 
+  // Everything the list's future depends on, for checkpoints (io/checkpoint.hpp): the pairs of
+  // the last build and the fractional positions and cell it was built at. restore() of a
+  // snapshot() gives a list that decides and builds exactly as the original would have.
+  struct Snapshot {
+    PairList list;
+    std::vector<Vec3> built_positions;  // fractional, at the last build
+    Mat3 built_h_inv = Mat3::Identity();
+    double max_contact = 0.0;
+    std::uint64_t builds = 0;
+  };
+  Snapshot snapshot() const;
+  // Throws InputError if the snapshot is inconsistent (row count, partners, image codes).
+  void restore(Snapshot snapshot);
+
  private:
   void build_binned(const Box& box, const Particles& particles, const IVec3& bins);
   void build_all_pairs(const Box& box, const Particles& particles);

@@ -1,8 +1,10 @@
 #include "run/simulation.hpp"
 
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "core/errors.hpp"
 #include "measure/energy.hpp"
 #include "particles/spatial_sort.hpp"
 
@@ -49,6 +51,46 @@ double Simulation::conserved_quantity() const {
   const Particles& p = state_.particles;
   if (cell_integrator_) return cell_integrator_->conserved_quantity(state_.box, p, sums_.elastic_energy);
   return translational_kinetic_energy(p) + rotational_kinetic_energy(p) + sums_.elastic_energy;
+}
+
+Simulation::Internals Simulation::internals() const {
+  if (!ready_) throw SimulationError("simulation: internals() before setup()");
+  Internals in;
+  in.neighbors = neighbors_.snapshot();
+  in.springs = history_.slots();
+  in.sums = sums_;
+  in.last_sort_step = last_sort_step_;
+  in.sorted_once = sorted_once_;
+  in.flips = flips_;
+  if (cell_integrator_) in.cell = cell_integrator_->snapshot();
+  return in;
+}
+
+void Simulation::restore(Internals in) {
+  const std::size_t n = state_.particles.size();
+  const std::size_t rows = in.neighbors.list.rows();
+  if (rows != n || in.neighbors.built_positions.size() != n) {
+    throw InputError("neighbor list", std::to_string(rows) + " rows",
+                     "does not fit the " + std::to_string(n) + " particles");
+  }
+  if (in.springs.size() != in.neighbors.list.pairs()) {
+    throw InputError(
+        "contact springs", std::to_string(in.springs.size()),
+        "need one per listed pair (" + std::to_string(in.neighbors.list.pairs()) + ")");
+  }
+  if (in.cell.has_value() != cell_integrator_.has_value()) {
+    throw InputError("cell state", in.cell ? "present" : "absent",
+                     cell_integrator_ ? "the stress-controlled cell needs its state"
+                                      : "the cell is fixed in this simulation");
+  }
+  neighbors_.restore(std::move(in.neighbors));
+  history_.slots() = std::move(in.springs);
+  sums_ = in.sums;
+  last_sort_step_ = in.last_sort_step;
+  sorted_once_ = in.sorted_once;
+  flips_ = in.flips;
+  if (cell_integrator_) cell_integrator_->restore(*in.cell);
+  ready_ = true;
 }
 
 void Simulation::run(std::uint64_t steps) {

@@ -67,6 +67,26 @@ class Simulation {
   // is stress controlled: the conserved quantity of undamped dynamics.
   double conserved_quantity() const;
 
+  // Everything besides the State and the spec that the run's future depends on, for checkpoints
+  // (io/checkpoint.hpp): the neighbour list as built, the tangential springs (one per listed
+  // pair), the force sums of the last step (the next cell kick uses their virial), the sort
+  // schedule, the flips and the cell integrator's state. A Simulation made from the same State
+  // and spec and given restore(internals()) continues bitwise as the original would have.
+  struct Internals {
+    NeighborList::Snapshot neighbors;
+    std::vector<Vec3> springs;
+    ContactSums sums;
+    std::uint64_t last_sort_step = 0;
+    bool sorted_once = false;
+    std::uint64_t flips = 0;
+    std::optional<StressControlledIntegrator::Snapshot> cell;
+  };
+  // Throws SimulationError before setup().
+  Internals internals() const;
+  // In place of setup(). Throws InputError when the internals do not fit the state (particle
+  // count, one spring per listed pair) or the spec (a cell state exactly when stress-controlled).
+  void restore(Internals internals);
+
  private:
   void first_half();
   void second_half();

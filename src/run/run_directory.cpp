@@ -1,0 +1,101 @@
+#include "run/run_directory.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/errors.hpp"
+#include "io/atomic_file.hpp"
+#include "io/lammps_data.hpp"
+#include "io/snapshot_dump.hpp"
+#include "run/summary.hpp"
+
+namespace flowarrest {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string join(const std::string& dir, const std::string& name) {
+  return (fs::path(dir) / name).string();
+}
+
+}  // namespace
+
+void RunDirectory::check_new(const std::string& path, bool overwrite) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return;
+  if (!fs::is_directory(path, ec)) throw InputError("--out", path, "exists and is not a directory");
+  if (fs::is_empty(path, ec)) return;
+  if (!overwrite) {
+    throw InputError("--out", path,
+                     "is not empty (use --force to replace a run there, or `flowarrest resume " +
+                         path + "` to continue it)");
+  }
+  if (!fs::exists(join(path, "config.toml"), ec)) {
+    throw InputError("--out", path, "is not empty and holds no run (no config.toml): not replaced");
+  }
+}
+
+RunDirectory::RunDirectory(std::string path, TimeSeriesWriter timeseries)
+    : path_(std::move(path)), timeseries_(std::move(timeseries)) {}
+
+RunDirectory RunDirectory::create(const std::string& path, const RunConfig& config,
+                                  bool overwrite) {
+  check_new(path, overwrite);
+  std::error_code ec;
+  if (overwrite && fs::exists(path, ec) && !fs::is_empty(path, ec)) fs::remove_all(path);
+  fs::create_directories(fs::path(path) / "snapshots");
+  write_file_atomically(join(path, "config.toml"), [&](std::ostream& out) {
+    out << "# flowarrest " << flowarrest_version() << ": the full configuration of this run\n"
+        << to_toml(config);
+  });
+  return RunDirectory(path, TimeSeriesWriter::create(join(path, "timeseries.csv")));
+}
+
+RunDirectory RunDirectory::reopen(const std::string& path, std::uint64_t timeseries_bytes) {
+  std::error_code ec;
+  fs::create_directories(fs::path(path) / "snapshots", ec);
+  return RunDirectory(path,
+                      TimeSeriesWriter::resume(join(path, "timeseries.csv"), timeseries_bytes));
+}
+
+std::string RunDirectory::checkpoint_path(const std::string& path) {
+  return join(path, "checkpoint.bin");
+}
+
+void RunDirectory::on_row(const Protocol&, const Row& row) {
+  timeseries_.append(row);
+}
+
+void RunDirectory::on_snapshot(Protocol& protocol) {
+  const State& s = protocol.simulation().state();
+  const std::string step = fmt::format("{:010d}", s.step);
+  write_particle_dump(join(path_, "snapshots/particles." + step + ".dump"), s.step, s.box,
+                      s.particles);
+  if (protocol.config().output.contacts) {
+    write_contact_dump(join(path_, "snapshots/contacts." + step + ".dump"), s.step, s.box,
+                       s.particles, protocol.contact_network());
+  }
+}
+
+void RunDirectory::on_checkpoint(Protocol& protocol) {
+  timeseries_.sync();
+  write_checkpoint(checkpoint_path(path_), protocol.checkpoint(timeseries_.bytes()));
+}
+
+nlohmann::json RunDirectory::finish(const Protocol& protocol, StopReason reason) {
+  timeseries_.sync();
+  if (reason != StopReason::interrupted) {
+    const State& s = protocol.simulation().state();
+    write_lammps_data(join(path_, "final.data"), s.box, s.particles,
+                      fmt::format("flowarrest final state, step {}", s.step));
+  }
+  const nlohmann::json summary =
+      run_summary(protocol, reason, read_timeseries(join(path_, "timeseries.csv")));
+  write_file_atomically(join(path_, "summary.json"),
+                        [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
+  return summary;
+}
+
+}  // namespace flowarrest

@@ -1,0 +1,48 @@
+// The output directory of one run, as a protocol observer:
+//   config.toml        the full config (every key), as run
+//   timeseries.csv     one row per output interval (io/timeseries.hpp)
+//   snapshots/         particles.STEP.dump and contacts.STEP.dump (io/snapshot_dump.hpp)
+//   checkpoint.bin     the last checkpoint (io/checkpoint.hpp), replaced atomically
+//   final.data         the final state as a LAMMPS data file
+//   summary.json       outcome, t_c, state at arrest or late-time means, cost (run/summary.hpp)
+// Every file but timeseries.csv (appended, and cut back to the checkpoint's length on resume) is
+// written to a temporary name and renamed into place.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "io/timeseries.hpp"
+#include "run/protocol.hpp"
+
+namespace flowarrest {
+
+class RunDirectory : public ProtocolObserver {
+ public:
+  // Throws InputError unless `path` is absent or empty, or (with overwrite) holds a run
+  // (a config.toml), so that a check before anything runs leaves nothing behind.
+  static void check_new(const std::string& path, bool overwrite);
+  // Creates the directory (removing an old run with overwrite) and writes config.toml and the
+  // header of timeseries.csv.
+  static RunDirectory create(const std::string& path, const RunConfig& config, bool overwrite);
+  // For resuming: timeseries.csv cut back to the checkpoint's length.
+  static RunDirectory reopen(const std::string& path, std::uint64_t timeseries_bytes);
+  static std::string checkpoint_path(const std::string& path);
+
+  void on_row(const Protocol& protocol, const Row& row) override;
+  void on_snapshot(Protocol& protocol) override;
+  void on_checkpoint(Protocol& protocol) override;
+
+  // Writes final.data (unless the run was interrupted) and summary.json; returns the summary.
+  nlohmann::json finish(const Protocol& protocol, StopReason reason);
+
+  const std::string& path() const { return path_; }
+
+ private:
+  RunDirectory(std::string path, TimeSeriesWriter timeseries);
+  std::string path_;
+  TimeSeriesWriter timeseries_;
+};
+
+}  // namespace flowarrest

@@ -1,0 +1,18 @@
+# Tests of `flowarrest run` (issue 5): config, outputs, protocol, resume, the program itself.
+# Added by flowarrest_test(), see ../CMakeLists.txt.
+flowarrest_test(run_unit_test unit
+  config_test.cpp
+  io_test.cpp)
+target_compile_definitions(run_unit_test PRIVATE FLOWARREST_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+flowarrest_test(run_validation_test validation
+  protocol_test.cpp
+  resume_test.cpp)
+# Runs the built program.
+flowarrest_test(run_cli_test unit
+  cli_test.cpp)
+target_compile_definitions(run_cli_test PRIVATE FLOWARREST_EXE="$<TARGET_FILE:flowarrest>")
+add_dependencies(run_cli_test flowarrest)
+# Runs LAMMPS (`lmp` on PATH, or $FLOWARREST_LMP) and fails when it is missing.
+flowarrest_test(run_lammps_test lammps
+  dump_lammps_test.cpp
+  ../lammps/lammps_runner.cpp)

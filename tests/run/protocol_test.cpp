@@ -1,0 +1,152 @@
+// The protocol end to end at small N (physics.md "The protocol"), through the run directory:
+// compaction of the dilute gas to phi > 0.55; a low applied shear stress arrests (detected, with
+// the hold time, and the run stops there); a high one still flows when its step budget ends.
+#include "run/protocol.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <iostream>
+
+#include "io/timeseries.hpp"
+#include "measure/packing.hpp"
+#include "run/run_directory.hpp"
+#include "run_test_helpers.hpp"
+
+namespace flowarrest {
+namespace {
+
+void report(const std::string& line) {
+  std::cout << line << std::endl;
+  ::testing::Test::RecordProperty("measured", line);
+}
+
+struct Result {
+  nlohmann::json summary;
+  TimeSeries series;
+  double seconds = 0.0;
+};
+
+Result run_protocol(const std::string& toml) {
+  test::ScratchDir dir;
+  const RunConfig config = test::config_from(toml);
+  const auto start = std::chrono::steady_clock::now();
+  Protocol protocol(config);
+  RunDirectory out = RunDirectory::create(dir / "run", config, false);
+  const StopReason reason = protocol.run({&out}, nullptr);
+  Result r;
+  r.summary = out.finish(protocol, reason);
+  r.series = read_timeseries(dir / "run/timeseries.csv");
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+TEST(Protocol, CompactsTheGasToADensePacking) {
+  const Result r = run_protocol(
+      "[system]\nn = 400\nseed = 11\n[stress]\ntau_ratio = 0.3\n[run]\nt_max = 1500\n");
+  const std::vector<double> phi = r.series.values("phi");
+  EXPECT_EQ(phi.front(), 0.05);
+  EXPECT_GT(phi.back(), 0.55);
+  EXPECT_EQ(r.summary["status"], "finished");
+  EXPECT_EQ(r.summary["stop_reason"], "t_max");
+  EXPECT_EQ(r.series.rows.size(), 1501u);
+  report(fmt::format("compaction N = 400: phi 0.05 -> {:.4f} at t = 1500, z = {:.2f}; {:.1f} s",
+                     phi.back(), r.series.values("z").back(), r.seconds));
+}
+
+TEST(Protocol, LowShearStressArrests) {
+  // mu_s = 1 well below its transition (tau_a/p_a ~ 0.35 at N = 1e4).
+  const Result r = run_protocol(
+      "[system]\nn = 400\nseed = 2\n[stress]\ntau_ratio = 0.1\n[run]\nt_max = 30000\n"
+      "[arrest]\nhold_time = 200\n");
+  EXPECT_EQ(r.summary["outcome"], "arrested");
+  EXPECT_EQ(r.summary["stop_reason"], "arrested");
+  EXPECT_FALSE(r.summary["censored"].get<bool>());
+  const double t_c = r.summary["arrest"]["t_c"].get<double>();
+  const auto& at = r.summary["state_at_arrest"];
+  EXPECT_EQ(at["t"].get<double>(), t_c);
+  EXPECT_LT(at["gamma_dot"].get<double>(), 1e-9);
+  // Stopped once the hold time had passed, and below the threshold all that time.
+  const double t_end = r.summary["t"].get<double>();
+  EXPECT_NEAR(t_end, t_c + 200.0, 1.0 + 1e-9);
+  const auto t = r.series.values("t");
+  const auto g = r.series.values("gamma_dot");
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] >= t_c) {
+      EXPECT_LT(g[k], 1e-9) << "t = " << t[k];
+    }
+  }
+  EXPECT_GT(at["phi"].get<double>(), 0.55);
+  report(
+      fmt::format("arrest N = 400, mu_s = 1, tau_a/p_a = 0.1: t_c = {} (interval [{}, {}]), phi "
+                  "{:.4f}, z {:.3f}, mu {:.4f}; {} rejected crossings; {:.1f} s",
+                  t_c, r.summary["arrest"]["crossing_interval"][0].get<double>(),
+                  r.summary["arrest"]["crossing_interval"][1].get<double>(),
+                  at["phi"].get<double>(), at["z"].get<double>(), at["mu"].get<double>(),
+                  r.summary["arrest"]["rejected_crossings"].get<int>(), r.seconds));
+}
+
+TEST(Protocol, HighShearStressStillFlowsAtTheEnd) {
+  const Result r =
+      run_protocol("[system]\nn = 400\nseed = 3\n[stress]\ntau_ratio = 0.6\n[run]\nt_max = 3000\n");
+  EXPECT_EQ(r.summary["outcome"], "flowing");
+  EXPECT_EQ(r.summary["stop_reason"], "t_max");
+  EXPECT_TRUE(r.summary["censored"].get<bool>());
+  EXPECT_TRUE(r.summary["arrest"]["t_c"].is_null());
+  const auto& late = r.summary["late_time_means"];
+  EXPECT_GT(late["gamma_dot"].get<double>(), 1e-6);
+  EXPECT_GT(late["phi"].get<double>(), 0.5);
+  EXPECT_EQ(late["t_from"].get<double>(), 2400.0);
+  EXPECT_EQ(late["rows"].get<int>(), 601);
+  report(
+      fmt::format("flow N = 400, mu_s = 1, tau_a/p_a = 0.6: late (t > 2400) gamma_dot {:.3e}, phi "
+                  "{:.4f}, z {:.3f}, mu {:.4f}; {:.1f} s",
+                  late["gamma_dot"].get<double>(), late["phi"].get<double>(),
+                  late["z"].get<double>(), late["mu"].get<double>(), r.seconds));
+}
+
+// The other initial states: a LAMMPS data file and another run's checkpoint (a packing put
+// under a new applied stress, its springs kept and its clock restarted).
+TEST(Protocol, StartsFromADataFileOrACheckpoint) {
+  test::ScratchDir dir;
+  const RunConfig first = test::config_from(
+      "[system]\nn = 300\nseed = 6\n[stress]\ntau_ratio = 0.3\n[run]\nt_max = 1200\n");
+  Protocol packing(first);
+  RunDirectory out = RunDirectory::create(dir / "first", first, false);
+  out.finish(packing, packing.run({&out}, nullptr));
+  const State& dense = packing.simulation().state();
+  ASSERT_GT(volume_fraction(dense.box, dense.particles), 0.55);
+
+  RunConfig from_data = test::config_from(
+      "[stress]\ntau_ratio = 0.5\n[run]\nt_max = 10\n[initial]\nsource = \"data\"\n"
+      "file = \"" +
+      (dir / "first/final.data") + "\"\n");
+  Protocol a(from_data);
+  EXPECT_EQ(a.step(), 0u);
+  EXPECT_EQ(a.simulation().state().particles.size(), 300u);
+  EXPECT_EQ(a.simulation().history().nonzero(), 0u);  // a data file has no springs
+  const Row a0 = a.measure_row();
+  EXPECT_NEAR(a0.m.volume_fraction, volume_fraction(dense.box, dense.particles), 1e-12);
+  EXPECT_EQ(a0.m.coordination.contacts, packing.measure_row().m.coordination.contacts);
+
+  RunConfig from_checkpoint = test::config_from(
+      "[stress]\ntau_ratio = 0.5\n[run]\nt_max = 10\n[initial]\nsource = \"checkpoint\"\n"
+      "file = \"" +
+      (dir / "first/checkpoint.bin") + "\"\n");
+  Protocol b(from_checkpoint);
+  EXPECT_EQ(b.step(), 0u);
+  EXPECT_GT(b.simulation().history().nonzero(), 0u);  // the springs carried on
+  EXPECT_EQ(b.simulation().state().particles.position, dense.particles.position);
+  RunDirectory out_b = RunDirectory::create(dir / "second", from_checkpoint, false);
+  const StopReason reason = b.run({&out_b}, nullptr);
+  EXPECT_EQ(reason, StopReason::t_max);
+  const TimeSeries ts = read_timeseries(dir / "second/timeseries.csv");
+  EXPECT_EQ(ts.rows.size(), 11u);
+  EXPECT_EQ(ts.rows[0][ts.column("t")], 0.0);
+  // The applied shear stress is the new one: P_xy = -0.5 p_a.
+  EXPECT_EQ(b.simulation().stress_control()->spec().applied_stress(0, 1), -0.5e-4);
+}
+
+}  // namespace
+}  // namespace flowarrest
