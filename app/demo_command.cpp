@@ -1,10 +1,10 @@
 #include "demo_command.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstdio>
 #include <memory>
-
-#include <fmt/format.h>
 
 #include "io/lammps_data.hpp"
 #include "measure/energy.hpp"
@@ -29,11 +29,12 @@ void print_state(const Simulation& sim, const char* label) {
   const Mat3 stress = contact_stress(c.virial, s.box);
   const double ke = translational_kinetic_energy(s.particles);
   const double rot = rotational_kinetic_energy(s.particles);
-  fmt::print("{:>10}  step {:>7}  phi {:.4f}  z {:.3f}  p {:.4e}  tau_xy {:+.3e}  "
-             "E_kin {:.3e}  E_rot {:.3e}  E_el {:.3e}\n",
-             label, s.step, volume_fraction(s.box, s.particles),
-             2.0 * static_cast<double>(c.contacts) / static_cast<double>(s.particles.size()),
-             pressure(stress), stress(0, 1), ke, rot, c.elastic_energy);
+  fmt::print(
+      "{:>10}  step {:>7}  phi {:.4f}  z {:.3f}  p {:.4e}  tau_xy {:+.3e}  "
+      "E_kin {:.3e}  E_rot {:.3e}  E_el {:.3e}\n",
+      label, s.step, volume_fraction(s.box, s.particles),
+      2.0 * static_cast<double>(c.contacts) / static_cast<double>(s.particles.size()),
+      pressure(stress), stress(0, 1), ke, rot, c.elastic_energy);
 }
 
 void run_demo(const DemoOptions& o) {
@@ -65,12 +66,13 @@ void run_demo(const DemoOptions& o) {
   print_state(sim, "end");
   const PhaseTimers& t = sim.timers();
   const double particle_steps = static_cast<double>(o.n) * static_cast<double>(o.steps);
-  fmt::print("{} steps in {:.2f} s: {:.1f} ns per particle-step (neighbor {:.1f}, force {:.1f}, "
-             "integrate {:.1f}); {} neighbour-list builds\n",
-             o.steps, t.total(), 1e9 * t.total() / particle_steps,
-             1e9 * t.seconds(Phase::neighbor) / particle_steps,
-             1e9 * t.seconds(Phase::force) / particle_steps,
-             1e9 * t.seconds(Phase::integrate) / particle_steps, sim.neighbors().builds());
+  fmt::print(
+      "{} steps in {:.2f} s: {:.1f} ns per particle-step (neighbor {:.1f}, force {:.1f}, "
+      "integrate {:.1f}); {} neighbour-list builds\n",
+      o.steps, t.total(), 1e9 * t.total() / particle_steps,
+      1e9 * t.seconds(Phase::neighbor) / particle_steps,
+      1e9 * t.seconds(Phase::force) / particle_steps,
+      1e9 * t.seconds(Phase::integrate) / particle_steps, sim.neighbors().builds());
 }
 
 }  // namespace
@@ -79,9 +81,11 @@ void add_demo_command(CLI::App& app) {
   auto options = std::make_shared<DemoOptions>();
   CLI::App* demo = app.add_subcommand(
       "demo", "Compact a random gas into a dense frictional packing and run it in a fixed cell");
-  demo->add_option("-n,--particles", options->n, "number of spheres")->check(CLI::Range(2, 10000000));
+  demo->add_option("-n,--particles", options->n, "number of spheres")
+      ->check(CLI::Range(2, 10000000));
   demo->add_option("--seed", options->seed, "seed of the initial gas");
-  demo->add_option("--mu-s", options->mu_s, "sliding friction coefficient")->check(CLI::NonNegativeNumber);
+  demo->add_option("--mu-s", options->mu_s, "sliding friction coefficient")
+      ->check(CLI::NonNegativeNumber);
   demo->add_option("--phi", options->volume_fraction, "volume fraction to compact to")
       ->check(CLI::Range(0.31, 0.75));
   demo->add_option("--steps", options->steps, "steps to run after compaction");

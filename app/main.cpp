@@ -1,10 +1,10 @@
 // flowarrest: stress-controlled DEM of frictional spheres. The program is a thin front end over
 // the engine library; each subcommand lives in its own file.
-#include <cstdio>
-#include <exception>
+#include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
-#include <fmt/format.h>
+#include <cstdio>
+#include <exception>
 
 #include "core/errors.hpp"
 #include "demo_command.hpp"

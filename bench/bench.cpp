@@ -7,13 +7,13 @@
 // loop outside them (loop and timer overhead). The final translational kinetic energy per
 // particle is printed so that the run can be checked against LAMMPS' thermo "ke" (normalised
 // per atom in lj units) for the same state and steps.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <string>
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
 
 #include "core/errors.hpp"
 #include "io/lammps_data.hpp"
@@ -67,14 +67,15 @@ void bench(const Options& o) {
   const double to_ns = 1e9 / (static_cast<double>(n) * static_cast<double>(o.steps));
   const double other = seconds - t.total();
   // One line, key=value, parsed by run_benchmark.sh.
-  fmt::print("flowarrest_bench cell={} n={} steps={} phi={:.6f} contacts={} seconds={:.6f} "
-             "ns_per_particle_step={:.3f} neighbor_ns={:.3f} force_ns={:.3f} integrate_ns={:.3f} "
-             "other_ns={:.3f} neighbor_builds={} ke_per_particle={:.6e}\n",
-             o.stress_control ? "stress-controlled" : "fixed", n, o.steps, phi, sim.contact_sums().contacts, seconds, seconds * to_ns,
-             t.seconds(Phase::neighbor) * to_ns, t.seconds(Phase::force) * to_ns,
-             t.seconds(Phase::integrate) * to_ns, other * to_ns,
-             sim.neighbors().builds() - builds_at_setup,
-             translational_kinetic_energy(sim.state().particles) / static_cast<double>(n));
+  fmt::print(
+      "flowarrest_bench cell={} n={} steps={} phi={:.6f} contacts={} seconds={:.6f} "
+      "ns_per_particle_step={:.3f} neighbor_ns={:.3f} force_ns={:.3f} integrate_ns={:.3f} "
+      "other_ns={:.3f} neighbor_builds={} ke_per_particle={:.6e}\n",
+      o.stress_control ? "stress-controlled" : "fixed", n, o.steps, phi,
+      sim.contact_sums().contacts, seconds, seconds * to_ns, t.seconds(Phase::neighbor) * to_ns,
+      t.seconds(Phase::force) * to_ns, t.seconds(Phase::integrate) * to_ns, other * to_ns,
+      sim.neighbors().builds() - builds_at_setup,
+      translational_kinetic_energy(sim.state().particles) / static_cast<double>(n));
 }
 
 }  // namespace

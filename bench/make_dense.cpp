@@ -1,13 +1,13 @@
 // flowarrest_make_dense: the dense state of the benchmark. A random gas at phi = 0.3 is
 // compressed affinely to the target volume fraction with friction on, relaxed in the fixed cell,
 // and written as a LAMMPS data file (atom_style sphere) that flowarrest_bench and LAMMPS both read.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <string>
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
 
 #include "core/errors.hpp"
 #include "io/lammps_data.hpp"
@@ -54,17 +54,19 @@ void make_dense(const Options& o) {
       o.n, o.seed, volume_fraction(dense.box, dense.particles), o.mu_s, o.gas_volume_fraction,
       o.strain_rate, o.relax_steps);
   write_lammps_data(o.output, dense.box, dense.particles, title);
-  fmt::print("flowarrest_make_dense n={} seed={} phi={:.6f} mu_s={} steps={} seconds={:.3f} "
-             "output={}\n",
-             o.n, o.seed, volume_fraction(dense.box, dense.particles), o.mu_s, dense.step, seconds,
-             o.output);
+  fmt::print(
+      "flowarrest_make_dense n={} seed={} phi={:.6f} mu_s={} steps={} seconds={:.3f} "
+      "output={}\n",
+      o.n, o.seed, volume_fraction(dense.box, dense.particles), o.mu_s, dense.step, seconds,
+      o.output);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"flowarrest_make_dense: compact a random gas into the benchmark's dense packing "
-               "and write it as a LAMMPS data file"};
+  CLI::App app{
+      "flowarrest_make_dense: compact a random gas into the benchmark's dense packing "
+      "and write it as a LAMMPS data file"};
   Options o;
   app.add_option("-n,--particles", o.n, "number of spheres")->check(CLI::Range(2, 100000000));
   app.add_option("--seed", o.seed, "seed of the initial gas");

@@ -11,7 +11,8 @@ namespace flowarrest {
 
 Box::Box(const Mat3& h, const Vec3& origin) : h_(h), origin_(origin) {
   if (h(1, 0) != 0.0 || h(2, 0) != 0.0 || h(2, 1) != 0.0) {
-    throw InputError("box.h", "lower triangle non-zero", "the cell matrix must be upper triangular");
+    throw InputError("box.h", "lower triangle non-zero",
+                     "the cell matrix must be upper triangular");
   }
   for (int k = 0; k < 3; ++k) {
     if (!(h(k, k) > 0.0) || !std::isfinite(h(k, k))) {
@@ -23,7 +24,9 @@ Box::Box(const Mat3& h, const Vec3& origin) : h_(h), origin_(origin) {
   h_inv_ = h.inverse();
 }
 
-Box Box::cube(double length) { return Box(Mat3::Identity() * length); }
+Box Box::cube(double length) {
+  return Box(Mat3::Identity() * length);
+}
 
 Box Box::from_lammps(const Vec3& lo, const Vec3& lengths, double xy, double xz, double yz) {
   Mat3 h;

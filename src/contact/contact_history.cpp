@@ -5,7 +5,9 @@
 namespace flowarrest {
 namespace {
 
-bool is_zero(const Vec3& v) { return v.x() == 0.0 && v.y() == 0.0 && v.z() == 0.0; }
+bool is_zero(const Vec3& v) {
+  return v.x() == 0.0 && v.y() == 0.0 && v.z() == 0.0;
+}
 
 }  // namespace
 
@@ -51,7 +53,8 @@ void ContactHistory::carry_over(const PairList& old_list, const PairList& new_li
 }
 
 std::size_t ContactHistory::nonzero() const {
-  return static_cast<std::size_t>(std::count_if(xi_.begin(), xi_.end(), [](const Vec3& v) { return !is_zero(v); }));
+  return static_cast<std::size_t>(
+      std::count_if(xi_.begin(), xi_.end(), [](const Vec3& v) { return !is_zero(v); }));
 }
 
 }  // namespace flowarrest

@@ -53,8 +53,8 @@ struct HookeHistory {
 
   // Force for a touching pair. With update_history false the spring xi is read but not advanced
   // (LAMMPS' setup force evaluation at step 0 works so).
-  [[gnu::always_inline]] ContactForce evaluate(const ContactGeometry& g, Vec3& xi, bool update_history,
-                                               double dt) const {
+  [[gnu::always_inline]] ContactForce evaluate(const ContactGeometry& g, Vec3& xi,
+                                               bool update_history, double dt) const {
     const double r = std::sqrt(g.r_sq);
     const double r_inv = 1.0 / r;
     const Vec3 n = g.r_ij * r_inv;

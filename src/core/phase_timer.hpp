@@ -20,7 +20,8 @@ class PhaseTimers {
   void time(Phase phase, F&& work) {
     const auto start = clock::now();
     work();
-    seconds_[static_cast<int>(phase)] += std::chrono::duration<double>(clock::now() - start).count();
+    seconds_[static_cast<int>(phase)] +=
+        std::chrono::duration<double>(clock::now() - start).count();
   }
   double seconds(Phase phase) const { return seconds_[static_cast<int>(phase)]; }
   double total() const {

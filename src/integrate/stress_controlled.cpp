@@ -144,7 +144,8 @@ void StressControlledIntegrator::setup(const Box& box, const Particles& p, const
   ready_ = true;
 }
 
-void StressControlledIntegrator::kick_cell(const Box& box, const Mat3& virial, const Mat3& kinetic) {
+void StressControlledIntegrator::kick_cell(const Box& box, const Mat3& virial,
+                                           const Mat3& kinetic) {
   const Mat3& h = box.h();
   const double volume = box.volume();
   internal_stress_ = upper_symmetric(virial + kinetic) * (1.0 / volume);
@@ -236,9 +237,13 @@ struct VelocityScaling {
   Vec3 scale;
   double exy, exz, eyz, half;
   VelocityScaling(const Mat3& e, double mtk_rate, double dt)
-      : scale(std::exp(-0.25 * dt * (e(0, 0) + mtk_rate)), std::exp(-0.25 * dt * (e(1, 1) + mtk_rate)),
+      : scale(std::exp(-0.25 * dt * (e(0, 0) + mtk_rate)),
+              std::exp(-0.25 * dt * (e(1, 1) + mtk_rate)),
               std::exp(-0.25 * dt * (e(2, 2) + mtk_rate))),
-        exy(e(0, 1)), exz(e(0, 2)), eyz(e(1, 2)), half(0.5 * dt) {}
+        exy(e(0, 1)),
+        exz(e(0, 2)),
+        eyz(e(1, 2)),
+        half(0.5 * dt) {}
   void operator()(Vec3& v) const {
     v = v.cwiseProduct(scale);
     v.x() += -half * (v.y() * exy + v.z() * exz);

@@ -1,14 +1,16 @@
 #include "io/atomic_file.hpp"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace flowarrest {
 
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
+void write_file_atomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& write) {
   const std::string temporary = path + ".tmp." + std::to_string(::getpid());
   try {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);

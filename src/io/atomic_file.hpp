@@ -10,6 +10,7 @@ namespace flowarrest {
 
 // Calls write(stream) on a temporary file and renames it to path. Throws std::runtime_error
 // (naming the path) if the file cannot be written; the temporary file is then removed.
-void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
+void write_file_atomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& write);
 
 }  // namespace flowarrest

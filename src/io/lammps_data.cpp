@@ -1,5 +1,7 @@
 #include "io/lammps_data.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -8,8 +10,6 @@
 #include <numeric>
 #include <sstream>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "core/errors.hpp"
 #include "io/atomic_file.hpp"
@@ -103,7 +103,8 @@ DataFileState read_lammps_data(const std::string& path) {
     if (atoms < 0) reader.fail(name, "before 'atoms'", "the header must give the atom count first");
     long long done = 0;
     while (done < atoms) {
-      if (!reader.next(line)) reader.fail(name, fmt::format("{} of {} lines", done, atoms), "file ends early");
+      if (!reader.next(line))
+        reader.fail(name, fmt::format("{} of {} lines", done, atoms), "file ends early");
       const std::string body = strip_comment(line);
       if (body.empty()) continue;
       parse(split(body));
@@ -147,7 +148,8 @@ DataFileState read_lammps_data(const std::string& path) {
         a.id = reader.integer(w[0], "atom id");
         a.diameter = reader.number(w[2], "diameter");
         a.density = reader.number(w[3], "density");
-        a.position = Vec3(reader.number(w[4], "x"), reader.number(w[5], "y"), reader.number(w[6], "z"));
+        a.position =
+            Vec3(reader.number(w[4], "x"), reader.number(w[5], "y"), reader.number(w[6], "z"));
         if (w.size() == 10) {
           a.image = IVec3(static_cast<int>(reader.integer(w[7], "ix")),
                           static_cast<int>(reader.integer(w[8], "iy")),
@@ -162,17 +164,20 @@ DataFileState read_lammps_data(const std::string& path) {
                       "expected 'id vx vy vz wx wy wz'");
         }
         const auto id = reader.integer(w[0], "atom id");
-        velocities[id] = {Vec3(reader.number(w[1], "vx"), reader.number(w[2], "vy"), reader.number(w[3], "vz")),
-                          Vec3(reader.number(w[4], "wx"), reader.number(w[5], "wy"), reader.number(w[6], "wz"))};
+        velocities[id] = {
+            Vec3(reader.number(w[1], "vx"), reader.number(w[2], "vy"), reader.number(w[3], "vz")),
+            Vec3(reader.number(w[4], "wx"), reader.number(w[5], "wy"), reader.number(w[6], "wz"))};
       });
     } else if (words[0] == "Masses") {
       reader.fail("section", "Masses", "atom_style sphere takes masses from diameter and density");
     } else {
-      reader.fail("line", body, "not understood (supported: atoms, atom types, box, tilt, Atoms, Velocities)");
+      reader.fail("line", body,
+                  "not understood (supported: atoms, atom types, box, tilt, Atoms, Velocities)");
     }
   }
   if (atoms < 0) throw InputError(path, "no 'atoms' line", "not a LAMMPS data file");
-  if (!have[0] || !have[1] || !have[2]) throw InputError(path, "box", "xlo xhi, ylo yhi and zlo zhi are all needed");
+  if (!have[0] || !have[1] || !have[2])
+    throw InputError(path, "box", "xlo xhi, ylo yhi and zlo zhi are all needed");
   if (atom_lines.size() != static_cast<std::size_t>(atoms)) {
     throw InputError(path, "Atoms section", "missing (or shorter than the atom count)");
   }
@@ -222,7 +227,8 @@ void write_lammps_data(const std::string& path, const Box& box, const Particles&
       IVec3 image = p.image[i];
       box.wrap(r, image);
       out << fmt::format("{} 1 {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {} {}\n", p.id[i],
-                         p.diameter[i], p.density[i], r.x(), r.y(), r.z(), image.x(), image.y(), image.z());
+                         p.diameter[i], p.density[i], r.x(), r.y(), r.z(), image.x(), image.y(),
+                         image.z());
     }
     out << "\nVelocities\n\n";
     for (std::size_t i = 0; i < p.size(); ++i) {

@@ -20,11 +20,14 @@ StrainRate strain_rate(const Mat3& velocity_gradient) {
 StrainRate mean_strain_rate(const Mat3& integral_at_start, const Mat3& integral_at_end,
                             double duration) {
   if (!(duration > 0.0)) {
-    throw InputError("duration", std::to_string(duration), "the averaging interval must be positive");
+    throw InputError("duration", std::to_string(duration),
+                     "the averaging interval must be positive");
   }
   return strain_rate((integral_at_end - integral_at_start) / duration);
 }
 
-double shear_rate(const Mat3& velocity_gradient) { return strain_rate(velocity_gradient).shear_rate; }
+double shear_rate(const Mat3& velocity_gradient) {
+  return strain_rate(velocity_gradient).shear_rate;
+}
 
 }  // namespace flowarrest

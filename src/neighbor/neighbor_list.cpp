@@ -69,7 +69,8 @@ void NeighborList::build_binned(const Box& box, const Particles& particles, cons
   bin_members_.resize(n);
   {
     std::vector<std::uint32_t> fill(bin_start_.begin(), bin_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) bin_members_[fill[bin_of_[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      bin_members_[fill[bin_of_[i]]++] = static_cast<std::uint32_t>(i);
   }
 
   const auto shifts = image_shifts(box);
@@ -135,7 +136,8 @@ bool NeighborList::needs_rebuild(const Box& box, const Particles& particles) con
   const double deformation = (box.h() * built_h_inv_ - Mat3::Identity()).norm();
   double max_sq = 0.0;
   for (std::size_t i = 0; i < particles.size(); ++i) {
-    max_sq = std::max(max_sq, (particles.position[i] - box.cartesian(built_positions_[i])).squaredNorm());
+    max_sq = std::max(max_sq,
+                      (particles.position[i] - box.cartesian(built_positions_[i])).squaredNorm());
   }
   return 2.0 * std::sqrt(max_sq) + deformation * (max_contact_ + skin_) >= skin_;
 }

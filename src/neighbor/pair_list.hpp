@@ -13,7 +13,9 @@ namespace flowarrest {
 // Image n = (a-1, b-1, c-1) with a, b, c in {0, 1, 2} is coded as 9a + 3b + c; code 13 is n = 0.
 inline constexpr int image_codes = 27;
 inline constexpr std::uint8_t self_image_code = 13;
-inline IVec3 image_of_code(int code) { return IVec3(code / 9 - 1, (code / 3) % 3 - 1, code % 3 - 1); }
+inline IVec3 image_of_code(int code) {
+  return IVec3(code / 9 - 1, (code / 3) % 3 - 1, code % 3 - 1);
+}
 inline std::uint8_t code_of_image(const IVec3& n) {
   return static_cast<std::uint8_t>(9 * (n.x() + 1) + 3 * (n.y() + 1) + (n.z() + 1));
 }
@@ -22,7 +24,8 @@ inline std::uint8_t code_of_image(const IVec3& n) {
 // pair is r_i - r_j - shift[code].
 inline std::array<Vec3, image_codes> image_shifts(const Box& box) {
   std::array<Vec3, image_codes> shifts;
-  for (int code = 0; code < image_codes; ++code) shifts[code] = box.image_shift(image_of_code(code));
+  for (int code = 0; code < image_codes; ++code)
+    shifts[code] = box.image_shift(image_of_code(code));
   return shifts;
 }
 

@@ -11,7 +11,9 @@ namespace flowarrest {
 namespace {
 
 // Uniform double in [0, 1) from the top 53 bits: the same on every platform.
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+double uniform01(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
 
 void validate(const GasSpec& spec) {
   if (spec.n < 1) throw InputError("n", std::to_string(spec.n), "need at least one particle");
@@ -30,7 +32,9 @@ void validate(const GasSpec& spec) {
 class InsertionGrid {
  public:
   InsertionGrid(double length, double dmax)
-      : length_(length), cells_(std::max(1, static_cast<int>(length / dmax))), bins_(cells_ * cells_ * cells_) {}
+      : length_(length),
+        cells_(std::max(1, static_cast<int>(length / dmax))),
+        bins_(cells_ * cells_ * cells_) {}
 
   int cell_of(double x) const {
     int c = static_cast<int>(x / length_ * cells_);
@@ -93,8 +97,8 @@ InitialState random_gas(const GasSpec& spec) {
               }
       }
       if (clash) continue;
-      const std::size_t index = particles.add(static_cast<std::int64_t>(i + 1), diameters[i],
-                                              spec.density, r);
+      const std::size_t index =
+          particles.add(static_cast<std::int64_t>(i + 1), diameters[i], spec.density, r);
       grid.bin(grid.cell_of(r.x()), grid.cell_of(r.y()), grid.cell_of(r.z())).push_back(index);
       placed = true;
     }

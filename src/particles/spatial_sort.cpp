@@ -5,7 +5,8 @@
 
 namespace flowarrest {
 
-std::vector<std::uint32_t> spatial_order(const Box& box, const Particles& particles, double bin_size) {
+std::vector<std::uint32_t> spatial_order(const Box& box, const Particles& particles,
+                                         double bin_size) {
   const Vec3 widths = box.perpendicular_widths();
   int bins[3];
   for (int k = 0; k < 3; ++k) {

@@ -20,7 +20,8 @@ State compact(State state, const SimulationSpec& spec, const CompactionSpec& com
   Simulation sim(std::move(state), spec);
   sim.setup();
   const Mat3 shrink = Mat3::Identity() * (1.0 - compaction.strain_rate * spec.dt);
-  while (volume_fraction(sim.state().box, sim.state().particles) < compaction.target_volume_fraction) {
+  while (volume_fraction(sim.state().box, sim.state().particles) <
+         compaction.target_volume_fraction) {
     sim.deform(shrink);
     sim.step();
   }

@@ -49,7 +49,8 @@ void Simulation::second_half() {
 
 double Simulation::conserved_quantity() const {
   const Particles& p = state_.particles;
-  if (cell_integrator_) return cell_integrator_->conserved_quantity(state_.box, p, sums_.elastic_energy);
+  if (cell_integrator_)
+    return cell_integrator_->conserved_quantity(state_.box, p, sums_.elastic_energy);
   return translational_kinetic_energy(p) + rotational_kinetic_energy(p) + sums_.elastic_energy;
 }
 
@@ -128,8 +129,8 @@ void Simulation::rebuild_neighbors() {
   const bool sort_due = spec_.sort_interval > 0 &&
                         (!sorted_once_ || state_.step - last_sort_step_ >= spec_.sort_interval);
   if (sort_due) {
-    const auto order =
-        spatial_order(state_.box, state_.particles, 0.5 * (state_.particles.max_diameter() + spec_.skin));
+    const auto order = spatial_order(state_.box, state_.particles,
+                                     0.5 * (state_.particles.max_diameter() + spec_.skin));
     state_.particles.permute(order);
     new_index_of_old = inverse_permutation(order);
     last_sort_step_ = state_.step;

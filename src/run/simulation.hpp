@@ -60,7 +60,9 @@ class Simulation {
   const StressControlledIntegrator* stress_control() const {
     return cell_integrator_ ? &*cell_integrator_ : nullptr;
   }
-  StressControlledIntegrator* stress_control() { return cell_integrator_ ? &*cell_integrator_ : nullptr; }
+  StressControlledIntegrator* stress_control() {
+    return cell_integrator_ ? &*cell_integrator_ : nullptr;
+  }
   // Cell flips done so far (stress-controlled cell only).
   std::uint64_t flips() const { return flips_; }
   // Kinetic (translation and rotation) plus contact energy, plus the cell's energy when the cell

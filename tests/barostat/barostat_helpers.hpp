@@ -97,7 +97,8 @@ inline CellSample sample_of(const Simulation& sim) {
 }
 
 // Runs steps steps, sampling every `every` steps (and at the start).
-inline std::vector<CellSample> run_sampled(Simulation& sim, std::uint64_t steps, std::uint64_t every) {
+inline std::vector<CellSample> run_sampled(Simulation& sim, std::uint64_t steps,
+                                           std::uint64_t every) {
   std::vector<CellSample> out;
   sim.setup();
   out.push_back(sample_of(sim));

@@ -42,7 +42,8 @@ TEST(CellFlip, FollowsLammpsOrder) {
   EXPECT_EQ(flip->box.origin(), box.origin());
   // Exactly at +limit flips, exactly at -limit does not (LAMMPS: t >= max or t < -max).
   EXPECT_TRUE(Box::from_lammps(Vec3::Zero(), Vec3(10, 10, 10), 6.0, 0, 0).flipped(0.6).has_value());
-  EXPECT_FALSE(Box::from_lammps(Vec3::Zero(), Vec3(10, 10, 10), -6.0, 0, 0).flipped(0.6).has_value());
+  EXPECT_FALSE(
+      Box::from_lammps(Vec3::Zero(), Vec3(10, 10, 10), -6.0, 0, 0).flipped(0.6).has_value());
 }
 
 TEST(CellFlip, SameLatticeReducedTiltsAndUnchangedUnwrappedPositions) {
@@ -74,7 +75,8 @@ TEST(CellFlip, SameLatticeReducedTiltsAndUnchangedUnwrappedPositions) {
     EXPECT_GE(b.xy(), -limit * b.lx());
     EXPECT_NEAR(b.volume(), box.volume(), 1e-12 * box.volume());
     for (int k = 0; k < 20; ++k) {
-      const Vec3 r = box.cartesian(Vec3(uniform(rng, 0, 1), uniform(rng, 0, 1), uniform(rng, 0, 1)));
+      const Vec3 r =
+          box.cartesian(Vec3(uniform(rng, 0, 1), uniform(rng, 0, 1), uniform(rng, 0, 1)));
       const IVec3 n(static_cast<int>(uniform(rng, -5, 5)), static_cast<int>(uniform(rng, -5, 5)),
                     static_cast<int>(uniform(rng, -5, 5)));
       const Vec3 unwrapped = r + box.image_shift(n);

@@ -48,28 +48,30 @@ TEST(Compaction, ReachesDensePackingAtAppliedPressure) {
       p_max = contact.trace() / 3;
       phi_at_max_pressure = phi;
     }
-    if (s == steps - window) window_start_integral = sim.stress_control()->velocity_gradient_integral();
+    if (s == steps - window)
+      window_start_integral = sim.stress_control()->velocity_gradient_integral();
     if (s > steps - window) {
       contact_sum += contact;
       drag_sum += sim.stress_control()->drag_stress(box);
       kinetic_sum += test::full_pressure(sim) - contact;
     }
     if (s % every == 0) {
-      const auto rate = mean_strain_rate(integral_at, sim.stress_control()->velocity_gradient_integral(),
-                                         every * spec.dt);
+      const auto rate = mean_strain_rate(
+          integral_at, sim.stress_control()->velocity_gradient_integral(), every * spec.dt);
       integral_at = sim.stress_control()->velocity_gradient_integral();
-      std::cout << fmt::format("t {:6.0f} phi {:.4f} p_contact {:.3e} gamma_dot {:.2e} tr(D) {:.2e} "
-                               "xy/lx {:.3f} flips {} contacts {}\n",
-                               s * spec.dt, phi, contact.trace() / 3, rate.shear_rate,
-                               rate.volumetric_rate, box.xy() / box.lx(), sim.flips(),
-                               sim.contact_sums().contacts);
+      std::cout << fmt::format(
+          "t {:6.0f} phi {:.4f} p_contact {:.3e} gamma_dot {:.2e} tr(D) {:.2e} "
+          "xy/lx {:.3f} flips {} contacts {}\n",
+          s * spec.dt, phi, contact.trace() / 3, rate.shear_rate, rate.volumetric_rate,
+          box.xy() / box.lx(), sim.flips(), sim.contact_sums().contacts);
     }
   }
-  const Mat3 contact = contact_sum / window, drag = drag_sum / window, kinetic = kinetic_sum / window;
+  const Mat3 contact = contact_sum / window, drag = drag_sum / window,
+             kinetic = kinetic_sum / window;
   const double p = contact.trace() / 3.0;
   const double phi = volume_fraction(sim.state().box, sim.state().particles);
-  const auto rate = mean_strain_rate(window_start_integral,
-                                     sim.stress_control()->velocity_gradient_integral(), window * spec.dt);
+  const auto rate = mean_strain_rate(
+      window_start_integral, sim.stress_control()->velocity_gradient_integral(), window * spec.dt);
   report(fmt::format(
       "compaction to t = 4000: phi {:.4f} (max {:.4f}); mean over the last 2000: contact pressure "
       "{:.4e} ({:+.2f}% of p_a), kinetic pressure {:.2e}, drag pressure {:.2e}, contact mu {:.3f}, "

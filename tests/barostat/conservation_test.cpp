@@ -35,7 +35,8 @@ Drift run_crystal(std::uint64_t steps, bool rotational_kinetic_stress, bool spin
   std::normal_distribution<double> spin_normal(0.0, 1e-2);
   for (Vec3& v : crystal.particles.velocity) v = Vec3(normal(rng), normal(rng), normal(rng));
   if (spin) {
-    for (Vec3& w : crystal.particles.omega) w = Vec3(spin_normal(rng), spin_normal(rng), spin_normal(rng));
+    for (Vec3& w : crystal.particles.omega)
+      w = Vec3(spin_normal(rng), spin_normal(rng), spin_normal(rng));
   }
   SimulationSpec spec = test::elastic_contacts();
   Simulation probe(crystal, spec);
@@ -64,9 +65,11 @@ Drift run_crystal(std::uint64_t steps, bool rotational_kinetic_stress, bool spin
     d.max_deviation = std::max(d.max_deviation, std::abs(e - d.e0));
     if (s <= tenth) first += e;
     if (s > steps - tenth) last += e;
-    d.cell_energy_max = std::max(d.cell_energy_max, std::abs(sim.stress_control()->cell_energy(sim.state().box)));
+    d.cell_energy_max =
+        std::max(d.cell_energy_max, std::abs(sim.stress_control()->cell_energy(sim.state().box)));
     d.tilt_max = std::max(d.tilt_max, std::abs(sim.state().box.xy() / sim.state().box.ly()));
-    d.volume_change_max = std::max(d.volume_change_max, std::abs(sim.state().box.volume() / v0 - 1.0));
+    d.volume_change_max =
+        std::max(d.volume_change_max, std::abs(sim.state().box.volume() / v0 - 1.0));
   }
   d.drift = std::abs(last - first) / tenth / std::abs(d.e0);
   d.max_deviation /= std::abs(d.e0);

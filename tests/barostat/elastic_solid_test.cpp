@@ -43,7 +43,9 @@ SimulationSpec cell_spec(std::size_t n, const Mat3& applied) {
   return spec;
 }
 
-double max_abs(const Mat3& m) { return m.cwiseAbs().maxCoeff(); }
+double max_abs(const Mat3& m) {
+  return m.cwiseAbs().maxCoeff();
+}
 
 // The crystal relaxed under the hydrostatic target, shared by the tests.
 class ElasticCrystal : public ::testing::Test {
@@ -71,10 +73,10 @@ TEST_F(ElasticCrystal, PressureConvergesToHydrostaticTarget) {
   const double p = relaxed_stress_.trace() / 3.0;
   const double relative = std::abs(p - target_pressure) / target_pressure;
   const Mat3 off = relaxed_stress_ - p * Mat3::Identity();
-  report(fmt::format("hydrostatic: initial p {:.4e}, target {:.4e}, after 20000 steps p {:.10e} "
-                     "(relative error {:.2e}), max |P - p I| {:.2e}, max |L| {:.2e}",
-                     initial_pressure_, target_pressure, p, relative, max_abs(off),
-                     max_abs(relaxed_velocity_)));
+  report(fmt::format(
+      "hydrostatic: initial p {:.4e}, target {:.4e}, after 20000 steps p {:.10e} "
+      "(relative error {:.2e}), max |P - p I| {:.2e}, max |L| {:.2e}",
+      initial_pressure_, target_pressure, p, relative, max_abs(off), max_abs(relaxed_velocity_)));
   EXPECT_GT(std::abs(initial_pressure_ - target_pressure), 0.2 * target_pressure);
   EXPECT_LT(relative, 1e-4);
   EXPECT_LT(max_abs(off), 1e-4 * target_pressure);
@@ -119,11 +121,12 @@ TEST_F(ElasticCrystal, TiltConvergesToShearStressOverModulus) {
   const double relative = std::abs(strain - expected) / expected;
   const Mat3 stress = full_pressure(sim);
   const double stress_error = max_abs(stress - applied) / target_pressure;
-  report(fmt::format("shear: G = {:.8e} (from strain 1e-6; {:.8e} from 1e-4), tau = {:.4e}; "
-                     "tilt strain {:.8e}, tau/G {:.8e}, relative difference {:.2e}; "
-                     "max |P - P_a| / p_a = {:.2e}; xz/lx {:.1e}, yz/ly {:.1e}",
-                     g, g_check, tau, strain, expected, relative, stress_error,
-                     box.xz() / box.lx(), box.yz() / box.ly()));
+  report(
+      fmt::format("shear: G = {:.8e} (from strain 1e-6; {:.8e} from 1e-4), tau = {:.4e}; "
+                  "tilt strain {:.8e}, tau/G {:.8e}, relative difference {:.2e}; "
+                  "max |P - P_a| / p_a = {:.2e}; xz/lx {:.1e}, yz/ly {:.1e}",
+                  g, g_check, tau, strain, expected, relative, stress_error, box.xz() / box.lx(),
+                  box.yz() / box.ly()));
   EXPECT_GT(g, 0.0);
   EXPECT_LT(relative, 1e-3);
   EXPECT_LT(stress_error, 1e-4);

@@ -62,7 +62,8 @@ FlipRun run_sheared(double flip_tilt, std::uint64_t steps) {
   }
   const State& st = sim.state();
   for (std::size_t i = 0; i < st.particles.size(); ++i) {
-    r.unwrapped[st.particles.id[i]] = st.particles.position[i] + st.box.image_shift(st.particles.image[i]);
+    r.unwrapped[st.particles.id[i]] =
+        st.particles.position[i] + st.box.image_shift(st.particles.image[i]);
     r.velocity[st.particles.id[i]] = st.particles.velocity[i];
   }
   r.flips = sim.flips();
@@ -80,7 +81,8 @@ TEST(CellFlips, DoNotChangeTheTrajectories) {
   double position = 0.0, velocity = 0.0;
   for (const auto& [id, u] : flipped.unwrapped) {
     position = std::max(position, (u - unflipped.unwrapped.at(id)).cwiseAbs().maxCoeff());
-    velocity = std::max(velocity, (flipped.velocity.at(id) - unflipped.velocity.at(id)).cwiseAbs().maxCoeff());
+    velocity = std::max(
+        velocity, (flipped.velocity.at(id) - unflipped.velocity.at(id)).cwiseAbs().maxCoeff());
   }
   const double strain = unflipped.h(0, 1) / unflipped.h(1, 1);
   // The flipped cell is the unflipped one in another basis: H_f = H_u M with M integer.
@@ -89,12 +91,15 @@ TEST(CellFlips, DoNotChangeTheTrajectories) {
   const std::string line = fmt::format(
       "{} steps, shear strain xy/ly {:.3f}: {} flips (none without: {}); max |unwrapped position "
       "difference| {:.2e}, max |velocity difference| {:.2e}; |H_u^-1 H_f - integer| {:.1e}; "
-      "|diff of int L dt| {:.1e}, |diff of L| {:.1e}; contacts summed over steps {}; builds {} / {}",
+      "|diff of int L dt| {:.1e}, |diff of L| {:.1e}; contacts summed over steps {}; builds {} / "
+      "{}",
       steps, strain, flipped.flips, unflipped.flips, position, velocity,
       (basis - rounded).cwiseAbs().maxCoeff(),
-      (flipped.velocity_gradient_integral - unflipped.velocity_gradient_integral).cwiseAbs().maxCoeff(),
-      (flipped.cell_velocity - unflipped.cell_velocity).cwiseAbs().maxCoeff(), flipped.contacts_seen,
-      flipped.builds, unflipped.builds);
+      (flipped.velocity_gradient_integral - unflipped.velocity_gradient_integral)
+          .cwiseAbs()
+          .maxCoeff(),
+      (flipped.cell_velocity - unflipped.cell_velocity).cwiseAbs().maxCoeff(),
+      flipped.contacts_seen, flipped.builds, unflipped.builds);
   std::cout << line << std::endl;
   ::testing::Test::RecordProperty("measured", line);
   EXPECT_GE(flipped.flips, 3u);
@@ -104,7 +109,9 @@ TEST(CellFlips, DoNotChangeTheTrajectories) {
   EXPECT_LT(velocity, 1e-10);
   EXPECT_LT((basis - rounded).cwiseAbs().maxCoeff(), 1e-10);
   EXPECT_NEAR(rounded.determinant(), 1.0, 1e-12);
-  EXPECT_LT((flipped.velocity_gradient_integral - unflipped.velocity_gradient_integral).cwiseAbs().maxCoeff(),
+  EXPECT_LT((flipped.velocity_gradient_integral - unflipped.velocity_gradient_integral)
+                .cwiseAbs()
+                .maxCoeff(),
             1e-12);
   EXPECT_LT(flipped.max_tilt, 0.6 + 0.05);
 }

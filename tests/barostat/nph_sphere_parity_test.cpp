@@ -12,9 +12,9 @@
 //  (c) flips: a sheared dilute gas (N = 200, thermal velocities, tau = 0.03) that flips 3 times in
 //      2400 steps. The runs agree to round-off until the first flip; after it LAMMPS differs,
 //      because it keeps the reference cell of the step's start for the deviatoric force of the
-//      half-step after the flip (H' Sigma(H0) H'^T with H' = H M; flowarrest moves H0 to H0 M, which
-//      keeps the dynamics invariant). For an xy flip that is an extra compaction kick of
-//      dt (lx/ly) tau V / W on omega_dot_xx; the test reports the differences.
+//      half-step after the flip (H' Sigma(H0) H'^T with H' = H M; flowarrest moves H0 to H0 M,
+//      which keeps the dynamics invariant). For an xy flip that is an extra compaction kick of dt
+//      (lx/ly) tau V / W on omega_dot_xx; the test reports the differences.
 // The measured differences are printed (ctest -L lammps -V).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -47,7 +47,8 @@ constexpr double drag = 0.01;  // LAMMPS drag: gamma_box = 2 drag / Pdamp = 2e-3
 constexpr std::uint64_t dilute_steps = 50000, dilute_every = 250;
 constexpr std::uint64_t dense_steps = 2000, dense_every = 100;
 
-constexpr const char* lammps_script = R"lmp(# flowarrest parity run: fix nph/sphere, the paper's cell
+constexpr const char* lammps_script =
+    R"lmp(# flowarrest parity run: fix nph/sphere, the paper's cell
 units lj
 atom_style sphere
 boundary p p p
@@ -71,12 +72,11 @@ run {steps}
 std::string script_for(std::uint64_t steps, std::uint64_t every, double pressure = p_a,
                        double shear = stress_ratio * p_a) {
   std::string s = lammps_script;
-  const std::map<std::string, std::string> values = {
-      {"{pa}", fmt::format("{:.17g}", pressure)},
-      {"{pxy}", fmt::format("{:.17g}", -shear)},
-      {"{drag}", fmt::format("{:.17g}", drag)},
-      {"{every}", std::to_string(every)},
-      {"{steps}", std::to_string(steps)}};
+  const std::map<std::string, std::string> values = {{"{pa}", fmt::format("{:.17g}", pressure)},
+                                                     {"{pxy}", fmt::format("{:.17g}", -shear)},
+                                                     {"{drag}", fmt::format("{:.17g}", drag)},
+                                                     {"{every}", std::to_string(every)},
+                                                     {"{steps}", std::to_string(steps)}};
   for (const auto& [key, value] : values) {
     for (std::size_t at; (at = s.find(key)) != std::string::npos;) s.replace(at, key.size(), value);
   }
@@ -90,7 +90,8 @@ Mat3 symmetric_of(const double* v) {  // LAMMPS order xx yy zz xy xz yz
 }
 
 // The lines of fix print: step, the cell, the virial pressure, the kinetic tensor, 2 x contacts.
-std::map<std::int64_t, CellSample> read_lammps_series(const std::filesystem::path& path, double solid_volume) {
+std::map<std::int64_t, CellSample> read_lammps_series(const std::filesystem::path& path,
+                                                      double solid_volume) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot open " + path.string());
   std::map<std::int64_t, CellSample> out;
@@ -118,7 +119,8 @@ double relative(const Mat3& a, const Mat3& b) {
   return scale > 0.0 ? (a - b).cwiseAbs().maxCoeff() / scale : (a - b).cwiseAbs().maxCoeff();
 }
 
-SimulationSpec parity_spec(std::size_t n, double pressure = p_a, double shear = stress_ratio * p_a) {
+SimulationSpec parity_spec(std::size_t n, double pressure = p_a,
+                           double shear = stress_ratio * p_a) {
   SimulationSpec spec = test::paper_contacts(1.0);
   spec.stress_control = StressControlSpec::lammps_nph_sphere(
       StressControlSpec::paper_stress(pressure, shear), n, 10.0, 1.0, drag);
@@ -151,7 +153,8 @@ class NphSphereParity : public ::testing::Test {
                          std::uint64_t every) {
     const lammps::LmpRun run = lammps::run_lmp(lmp, dir.path(), script_for(steps, every));
     if (run.exit_code != 0) {
-      setup_error_ = fmt::format("{} failed with exit code {}:\n{}", lmp, run.exit_code, run.log_tail);
+      setup_error_ =
+          fmt::format("{} failed with exit code {}:\n{}", lmp, run.exit_code, run.log_tail);
       return false;
     }
     return true;
@@ -170,7 +173,8 @@ class NphSphereParity : public ::testing::Test {
     gas.volume_fraction = 0.05;
     gas.seed = 7;
     const InitialState initial = random_gas(gas);
-    for (double d : initial.particles.diameter) solid_volume_ += 3.14159265358979323846 / 6.0 * d * d * d;
+    for (double d : initial.particles.diameter)
+      solid_volume_ += 3.14159265358979323846 / 6.0 * d * d * d;
     dilute_dir_ = std::make_unique<lammps::TempDir>();
     write_lammps_data((*dilute_dir_ / "state.data").string(), initial.box, initial.particles,
                       "flowarrest dilute gas");
@@ -183,8 +187,8 @@ class NphSphereParity : public ::testing::Test {
       dilute_flips_ = sim.flips();
       // (a) the dense state: where flowarrest's run ended.
       dense_dir_ = std::make_unique<lammps::TempDir>();
-      write_lammps_data((*dense_dir_ / "state.data").string(), sim.state().box, sim.state().particles,
-                        "flowarrest dense moving packing");
+      write_lammps_data((*dense_dir_ / "state.data").string(), sim.state().box,
+                        sim.state().particles, "flowarrest dense moving packing");
     }
     if (!run_lammps(lmp, *dense_dir_, dense_steps, dense_every)) return;
     lammps_dense_ = read_lammps_series(*dense_dir_ / "series.txt", solid_volume_);
@@ -227,17 +231,19 @@ TEST_F(NphSphereParity, DenseMovingStateCellAndPressureOver2000Steps) {
     contact_max = std::max(contact_max, contact);
     ++compared;
     if (ours.step % 500 == 0) {
-      report(fmt::format("dense step {:5d}: phi {:.5f}, p {:.4e}, contacts {} / LAMMPS {}; relative "
-                         "difference: cell {:.2e}, pressure tensor {:.2e}, contact part {:.2e}",
-                         ours.step, ours.volume_fraction, ours.pressure.trace() / 3, ours.contacts,
-                         theirs.contacts, cell, pressure, contact));
+      report(
+          fmt::format("dense step {:5d}: phi {:.5f}, p {:.4e}, contacts {} / LAMMPS {}; relative "
+                      "difference: cell {:.2e}, pressure tensor {:.2e}, contact part {:.2e}",
+                      ours.step, ours.volume_fraction, ours.pressure.trace() / 3, ours.contacts,
+                      theirs.contacts, cell, pressure, contact));
     }
   }
   const CellSample& last = ours_dense_.back();
-  report(fmt::format("dense, {} samples over {} steps (flips: {}): max relative difference cell {:.2e}, "
-                     "pressure tensor {:.2e} (contact part {:.2e}); start phi {:.4f}, end xy/lx {:.3f}",
-                     compared, dense_steps, dense_flips_, cell_max, pressure_max, contact_max,
-                     ours_dense_.front().volume_fraction, last.h(0, 1) / last.h(0, 0)));
+  report(fmt::format(
+      "dense, {} samples over {} steps (flips: {}): max relative difference cell {:.2e}, "
+      "pressure tensor {:.2e} (contact part {:.2e}); start phi {:.4f}, end xy/lx {:.3f}",
+      compared, dense_steps, dense_flips_, cell_max, pressure_max, contact_max,
+      ours_dense_.front().volume_fraction, last.h(0, 1) / last.h(0, 0)));
   EXPECT_GE(compared, ours_dense_.size() - 1);
   EXPECT_GT(ours_dense_.front().volume_fraction, 0.55);
   EXPECT_LT(cell_max, 1e-6);
@@ -250,7 +256,8 @@ TEST_F(NphSphereParity, DiluteCompactionWithinOnePercentWhilePhiBelowHalf) {
   const std::string csv_path = env != nullptr && *env != '\0' ? env : "stress_control_parity.csv";
   std::ofstream csv(csv_path);
   csv << "# fix nph/sphere parity from phi = 0.05 (N = 1000, mu_s = 1, p_a = 1e-4, tau_a/p_a = 0.3,"
-         " Pdamp 10, ptemp 1, drag 0.01); f = flowarrest, l = LAMMPS; rel_* = relative differences\n";
+         " Pdamp 10, ptemp 1, drag 0.01); f = flowarrest, l = LAMMPS; rel_* = relative "
+         "differences\n";
   csv << "t,phi_f,phi_l,lx_f,lx_l,ly_f,ly_l,lz_f,lz_l,xy_f,xy_l,xz_f,xz_l,yz_f,yz_l,"
          "p_contact_f,p_contact_l,rel_phi,rel_cell\n";
   double phi_max = 0.0, cell_max = 0.0, last_phi = 0.0;
@@ -260,20 +267,23 @@ TEST_F(NphSphereParity, DiluteCompactionWithinOnePercentWhilePhiBelowHalf) {
     const auto it = lammps_dilute_.find(ours.step);
     if (it == lammps_dilute_.end()) continue;
     const CellSample& theirs = it->second;
-    const double phi = std::abs(ours.volume_fraction - theirs.volume_fraction) / theirs.volume_fraction;
+    const double phi =
+        std::abs(ours.volume_fraction - theirs.volume_fraction) / theirs.volume_fraction;
     const double cell = relative(ours.h, theirs.h);
     csv << fmt::format("{:.6g}", ours.step * 0.02);
     csv << fmt::format(",{:.10g},{:.10g}", ours.volume_fraction, theirs.volume_fraction);
     const int entries[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
-    for (const auto& e : entries) csv << fmt::format(",{:.12g},{:.12g}", ours.h(e[0], e[1]), theirs.h(e[0], e[1]));
+    for (const auto& e : entries)
+      csv << fmt::format(",{:.12g},{:.12g}", ours.h(e[0], e[1]), theirs.h(e[0], e[1]));
     csv << fmt::format(",{:.6e},{:.6e},{:.3e},{:.3e}\n", ours.contact_pressure.trace() / 3,
                        theirs.contact_pressure.trace() / 3, phi, cell);
     if (diverged_phi == 0.0 && cell > 1e-6) diverged_phi = theirs.volume_fraction;
     if (ours.step % 2500 == 0) {
-      report(fmt::format("dilute t {:6.0f}: phi {:.4f} / LAMMPS {:.4f}, xy/lx {:.3f}; relative difference "
-                         "phi {:.1e}, cell {:.1e}",
-                         ours.step * 0.02, ours.volume_fraction, theirs.volume_fraction,
-                         ours.h(0, 1) / ours.h(0, 0), phi, cell));
+      report(fmt::format(
+          "dilute t {:6.0f}: phi {:.4f} / LAMMPS {:.4f}, xy/lx {:.3f}; relative difference "
+          "phi {:.1e}, cell {:.1e}",
+          ours.step * 0.02, ours.volume_fraction, theirs.volume_fraction,
+          ours.h(0, 1) / ours.h(0, 0), phi, cell));
     }
     if (theirs.volume_fraction >= 0.5 || ours.volume_fraction >= 0.5) continue;
     phi_max = std::max(phi_max, phi);
@@ -281,10 +291,11 @@ TEST_F(NphSphereParity, DiluteCompactionWithinOnePercentWhilePhiBelowHalf) {
     last_phi = theirs.volume_fraction;
     ++compared;
   }
-  report(fmt::format("dilute, {} samples with phi < 0.5 (up to {:.3f}; flips {}): max relative "
-                     "difference phi {:.2e}, cell {:.2e}; the cells first differ by 1e-6 at phi {:.3f}; "
-                     "curves in {}",
-                     compared, last_phi, dilute_flips_, phi_max, cell_max, diverged_phi, csv_path));
+  report(fmt::format(
+      "dilute, {} samples with phi < 0.5 (up to {:.3f}; flips {}): max relative "
+      "difference phi {:.2e}, cell {:.2e}; the cells first differ by 1e-6 at phi {:.3f}; "
+      "curves in {}",
+      compared, last_phi, dilute_flips_, phi_max, cell_max, diverged_phi, csv_path));
   EXPECT_GT(compared, 100u);
   EXPECT_GT(last_phi, 0.45);
   EXPECT_LT(phi_max, 0.01);
@@ -319,7 +330,8 @@ TEST(NphSphereFlips, AgreeUntilTheFirstFlip) {
   const std::uint64_t steps = 2400, every = 10;
   lammps::TempDir dir;
   write_lammps_data((dir / "state.data").string(), initial.box, initial.particles, "sheared gas");
-  const lammps::LmpRun lmp_run = lammps::run_lmp(lmp, dir.path(), script_for(steps, every, pressure, shear));
+  const lammps::LmpRun lmp_run =
+      lammps::run_lmp(lmp, dir.path(), script_for(steps, every, pressure, shear));
   if (lmp_run.exit_code != 0) {
     dir.keep();
     FAIL() << "lmp failed: " << lmp_run.log_tail;
@@ -328,7 +340,8 @@ TEST(NphSphereFlips, AgreeUntilTheFirstFlip) {
   std::vector<CellSample> theirs_list;
   for (const auto& [step, c] : theirs) theirs_list.push_back(c);
   const DataFileState file = read_lammps_data((dir / "state.data").string());
-  Simulation sim(State{file.box, file.particles, 0}, parity_spec(file.particles.size(), pressure, shear));
+  Simulation sim(State{file.box, file.particles, 0},
+                 parity_spec(file.particles.size(), pressure, shear));
   const std::vector<CellSample> ours = test::run_sampled(sim, steps, every);
   // Compare the lattices, not the bases: flips may happen at different steps (each program flips
   // at its own neighbour-list rebuilds), so compare the lengths and the tilts modulo the lengths.
@@ -344,9 +357,10 @@ TEST(NphSphereFlips, AgreeUntilTheFirstFlip) {
   for (std::size_t k = 0; k < ours.size(); ++k) {
     const auto it = theirs.find(ours[k].step);
     if (it == theirs.end()) continue;
-    const bool flipped = k > 0 && (std::abs(ours[k].h(0, 1) - ours[k - 1].h(0, 1)) > 0.5 * ours[k].h(0, 0) ||
-                                   std::abs(it->second.h(0, 1) - theirs.at(ours[k - 1].step).h(0, 1)) >
-                                       0.5 * ours[k].h(0, 0));
+    const bool flipped =
+        k > 0 && (std::abs(ours[k].h(0, 1) - ours[k - 1].h(0, 1)) > 0.5 * ours[k].h(0, 0) ||
+                  std::abs(it->second.h(0, 1) - theirs.at(ours[k - 1].step).h(0, 1)) >
+                      0.5 * ours[k].h(0, 0));
     if (flipped && first_flip < 0) first_flip = ours[k].step;
     const double diff = relative(reduced(ours[k].h), reduced(it->second.h));
     if (first_flip < 0) {
@@ -359,12 +373,13 @@ TEST(NphSphereFlips, AgreeUntilTheFirstFlip) {
   const double kick = 0.02 * shear * volume / sim.stress_control()->spec().cell_mass;
   const CellSample& a = ours.back();
   const CellSample& b = theirs.at(a.step);
-  report(fmt::format("flips: flowarrest {} (counted {}), LAMMPS {}; first flip by step {}; cell (lengths, "
-                     "tilts modulo lengths) agrees to {:.1e} before it, differs by up to {:.1e} after "
-                     "(end: lx {:.6f} / {:.6f}, V {:.4f} / {:.4f}); LAMMPS' extra kick per xy flip "
-                     "dt tau V / W ~ {:.1e} on omega_dot_xx",
-                     sim.flips(), flips_in(ours), flips_in(theirs_list), first_flip, before, after_max,
-                     a.h(0, 0), b.h(0, 0), a.h.determinant(), b.h.determinant(), kick));
+  report(fmt::format(
+      "flips: flowarrest {} (counted {}), LAMMPS {}; first flip by step {}; cell (lengths, "
+      "tilts modulo lengths) agrees to {:.1e} before it, differs by up to {:.1e} after "
+      "(end: lx {:.6f} / {:.6f}, V {:.4f} / {:.4f}); LAMMPS' extra kick per xy flip "
+      "dt tau V / W ~ {:.1e} on omega_dot_xx",
+      sim.flips(), flips_in(ours), flips_in(theirs_list), first_flip, before, after_max, a.h(0, 0),
+      b.h(0, 0), a.h.determinant(), b.h.determinant(), kick));
   EXPECT_EQ(sim.flips(), 3u);
   EXPECT_EQ(flips_in(ours), 3);
   EXPECT_EQ(flips_in(theirs_list), 3);

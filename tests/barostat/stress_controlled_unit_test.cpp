@@ -1,8 +1,6 @@
 // The stress-controlled integrator on analytic cases: the cell under a constant cell velocity
 // moves as exp(L t) H, free spheres slow down as exp(-(L + tr(L)/3N) t) v, the drag decays the
 // cell velocity, the cell is pushed the right way, and a flip changes nothing of the dynamics.
-#include "integrate/stress_controlled.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +8,7 @@
 #include <limits>
 
 #include "core/errors.hpp"
+#include "integrate/stress_controlled.hpp"
 
 namespace flowarrest {
 namespace {
@@ -187,8 +186,7 @@ TEST(StressControlledIntegrator, FlipLeavesDeviatoricForceAndEnergyUnchanged) {
   const Mat3 force_before = box.h() * cell.reference_stress() * box.h().transpose();
   const double energy_before = cell.cell_energy(box);
   cell.on_flip(*flip);
-  const Mat3 force_after =
-      flip->box.h() * cell.reference_stress() * flip->box.h().transpose();
+  const Mat3 force_after = flip->box.h() * cell.reference_stress() * flip->box.h().transpose();
   EXPECT_LT((force_after - force_before).cwiseAbs().maxCoeff(),
             1e-12 * force_before.cwiseAbs().maxCoeff());
   EXPECT_NEAR(cell.cell_energy(flip->box), energy_before, 1e-12 * std::abs(energy_before));
