@@ -39,6 +39,8 @@
 namespace flowarrest {
 namespace {
 
+using lammps::report;
+
 using test::CellSample;
 
 constexpr double p_a = 1e-4;
@@ -125,11 +127,6 @@ SimulationSpec parity_spec(std::size_t n, double pressure = p_a,
   spec.stress_control = StressControlSpec::lammps_nph_sphere(
       StressControlSpec::paper_stress(pressure, shear), n, 10.0, 1.0, drag);
   return spec;
-}
-
-void report(const std::string& line) {
-  std::cout << line << std::endl;
-  ::testing::Test::RecordProperty("measured", line);
 }
 
 class NphSphereParity : public ::testing::Test {

@@ -35,19 +35,10 @@
 namespace flowarrest {
 namespace {
 
-constexpr std::uint64_t steps = 2000;
+using lammps::paper_spec;
+using lammps::report;
 
-SimulationSpec paper_spec() {
-  SimulationSpec spec;
-  spec.contact.kn = 1.0;
-  spec.contact.kt = 1.0;
-  spec.contact.gamma_n = 0.5;
-  spec.contact.gamma_t = 0.25;
-  spec.contact.mu_s = 1.0;
-  spec.dt = 0.02;
-  spec.skin = 0.3;
-  return spec;
-}
+constexpr std::uint64_t steps = 2000;
 
 double uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
@@ -170,11 +161,6 @@ std::size_t contacts_at_coulomb_limit(const Simulation& sim) {
     }
   }
   return count;
-}
-
-void report(const std::string& line) {
-  std::cout << line << std::endl;
-  ::testing::Test::RecordProperty("measured", line);
 }
 
 // The packing, the LAMMPS run on it, and flowarrest's runs on the same file, done once for the

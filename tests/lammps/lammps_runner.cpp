@@ -1,6 +1,7 @@
 #include "lammps_runner.hpp"
 
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <cstdlib>
 #include <deque>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -261,6 +263,23 @@ std::string describe(const std::string& name, const TensorDifference& d) {
     out += fmt::format(" {} {:.3e}/{:.3e}", labels[k], d.diff[k], d.value[k]);
   }
   return out + " (|diff|/|value| per component)";
+}
+
+SimulationSpec paper_spec() {
+  SimulationSpec spec;
+  spec.contact.kn = 1.0;
+  spec.contact.kt = 1.0;
+  spec.contact.gamma_n = 0.5;
+  spec.contact.gamma_t = 0.25;
+  spec.contact.mu_s = 1.0;
+  spec.dt = 0.02;
+  spec.skin = 0.3;
+  return spec;
+}
+
+void report(const std::string& line) {
+  std::cout << line << std::endl;
+  ::testing::Test::RecordProperty("measured", line);
 }
 
 }  // namespace flowarrest::lammps

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "run/simulation.hpp"
 
 namespace flowarrest::lammps {
 
@@ -99,5 +100,13 @@ TensorDifference compare_tensor(const std::array<double, 6>& value,
 // "name: relative r (max |diff| d of max |value| v); x r_x, y r_y, z r_z"
 std::string describe(const std::string& name, const Difference& d);
 std::string describe(const std::string& name, const TensorDifference& d);
+
+// The paper's contact parameters and time step, spelt out as the LAMMPS inputs of the tests
+// give them (pair gran/hooke/history 1.0 1.0 0.5 0.25 1.0 1, timestep 0.02, neighbor 0.3).
+SimulationSpec paper_spec();
+
+// Prints a measured figure (so that `ctest -V` and failures show it) and records it in the
+// test's XML properties.
+void report(const std::string& line);
 
 }  // namespace flowarrest::lammps

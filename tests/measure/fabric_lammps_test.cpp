@@ -48,19 +48,10 @@
 namespace flowarrest {
 namespace {
 
-constexpr int later_steps = 10;
+using lammps::paper_spec;
+using lammps::report;
 
-SimulationSpec paper_spec() {
-  SimulationSpec spec;
-  spec.contact.kn = 1.0;
-  spec.contact.kt = 1.0;
-  spec.contact.gamma_n = 0.5;
-  spec.contact.gamma_t = 0.25;
-  spec.contact.mu_s = 1.0;
-  spec.dt = 0.02;
-  spec.skin = 0.3;
-  return spec;
-}
+constexpr int later_steps = 10;
 
 double uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
@@ -147,11 +138,6 @@ std::array<double, 6> slice(const std::vector<double>& v, int tensor) {
   std::array<double, 6> out{};
   for (int k = 0; k < 6; ++k) out[k] = v.at(6 * tensor + k);
   return out;
-}
-
-void report(const std::string& line) {
-  std::cout << line << std::endl;
-  ::testing::Test::RecordProperty("measured", line);
 }
 
 struct Ours {
