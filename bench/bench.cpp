@@ -68,12 +68,14 @@ void bench(const Options& o) {
   const double other = seconds - t.total();
   // One line, key=value, parsed by run_benchmark.sh.
   fmt::print(
-      "flowarrest_bench cell={} n={} steps={} phi={:.6f} contacts={} seconds={:.6f} "
+      "flowarrest_bench cell={} n={} steps={} phi={:.6f} contacts={} listed_pairs={} "
+      "seconds={:.6f} "
       "ns_per_particle_step={:.3f} neighbor_ns={:.3f} force_ns={:.3f} integrate_ns={:.3f} "
       "other_ns={:.3f} neighbor_builds={} ke_per_particle={:.6e}\n",
       o.stress_control ? "stress-controlled" : "fixed", n, o.steps, phi,
-      sim.contact_sums().contacts, seconds, seconds * to_ns, t.seconds(Phase::neighbor) * to_ns,
-      t.seconds(Phase::force) * to_ns, t.seconds(Phase::integrate) * to_ns, other * to_ns,
+      sim.contact_sums().contacts, sim.neighbors().pairs().pairs(), seconds, seconds * to_ns,
+      t.seconds(Phase::neighbor) * to_ns, t.seconds(Phase::force) * to_ns,
+      t.seconds(Phase::integrate) * to_ns, other * to_ns,
       sim.neighbors().builds() - builds_at_setup,
       translational_kinetic_energy(sim.state().particles) / static_cast<double>(n));
 }

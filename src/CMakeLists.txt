@@ -28,3 +28,7 @@ target_compile_definitions(flowarrest_engine PRIVATE FLOWARREST_VERSION="${PROJE
 # The engine's vectors have three components: Eigen's SIMD packets of two only add shuffles
 # there (measured: the force loop is ~10% faster with plain scalar code).
 target_compile_definitions(flowarrest_engine PUBLIC EIGEN_DONT_VECTORIZE)
+# -fno-math-errno: sqrt becomes one instruction (scalar or vector) instead of a call that may set
+# errno (measured: the force loop 17% faster); nothing here reads errno. -fopenmp-simd: honours
+# `#pragma omp simd` (vectorised reductions in contact/pair_forces.hpp) without OpenMP threads.
+target_compile_options(flowarrest_engine PUBLIC -fno-math-errno -fopenmp-simd)

@@ -50,6 +50,15 @@ void ContactHistory::carry_over(const PairList& old_list, const PairList& new_li
     }
   }
   xi_.swap(next_);
+  may_be_nonzero_.clear();
+}
+
+ContactHistory::ForceLoopView ContactHistory::force_loop_view() {
+  if (may_be_nonzero_.size() != xi_.size()) {
+    may_be_nonzero_.resize(xi_.size());
+    for (std::size_t s = 0; s < xi_.size(); ++s) may_be_nonzero_[s] = !is_zero(xi_[s]);
+  }
+  return ForceLoopView{xi_, may_be_nonzero_};
 }
 
 std::size_t ContactHistory::nonzero() const {

@@ -52,7 +52,9 @@ struct HookeHistory {
   }
 
   // Force for a touching pair. With update_history false the spring xi is read but not advanced
-  // (LAMMPS' setup force evaluation at step 0 works so).
+  // (LAMMPS' setup force evaluation at step 0 works so). Written without branches (the Coulomb
+  // cap and limit_damping are selects) so that a loop over contacts vectorises
+  // (contact/pair_forces.hpp).
   [[gnu::always_inline]] ContactForce evaluate(const ContactGeometry& g, Vec3& xi,
                                                bool update_history, double dt) const {
     const double r = std::sqrt(g.r_sq);
@@ -65,28 +67,30 @@ struct HookeHistory {
     const Vec3 rolling = g.radius_i * g.omega_i + g.radius_j * g.omega_j;
     const Vec3 w = v_t - rolling.cross(n);
 
-    double normal = kn * overlap - g.m_eff * gamma_n * v_n;
-    if (limit_damping && normal < 0.0) normal = 0.0;
+    const double elastic_normal = kn * overlap - g.m_eff * gamma_n * v_n;
+    const double normal = limit_damping && elastic_normal < 0.0 ? 0.0 : elastic_normal;
 
     if (update_history) {
       xi += w * dt;
       xi -= xi.dot(n) * n;
     }
-    Vec3 f_t = -kt * xi - g.m_eff * gamma_t * w;
+    const Vec3 f_trial = -kt * xi - g.m_eff * gamma_t * w;
     const double limit = mu_s * std::abs(normal);
-    // Compared squared: the square root is needed only for the (rare) sliding contacts.
-    if (f_t.squaredNorm() > limit * limit) {
-      if (xi.x() != 0.0 || xi.y() != 0.0 || xi.z() != 0.0) {
-        const double scale = limit / f_t.norm();
-        const Vec3 damping_part = g.m_eff * gamma_t * w / kt;
-        xi = scale * (xi + damping_part) - damping_part;
-        f_t *= scale;
-      } else {
-        // As LAMMPS: a contact with no spring yet (first touch at setup) whose damping alone
-        // exceeds the Coulomb limit carries no tangential force.
-        f_t.setZero();
-      }
-    }
+    // Compared squared; the square root matters only for the (rare) sliding contacts.
+    const double f_trial_sq = f_trial.squaredNorm();
+    const bool sliding = f_trial_sq > limit * limit;
+    // As LAMMPS: a contact with no spring yet (first touch at setup) whose damping alone exceeds
+    // the Coulomb limit carries no tangential force.
+    const bool has_spring = xi.squaredNorm() != 0.0;
+    const double scale = !sliding ? 1.0 : has_spring ? limit / std::sqrt(f_trial_sq) : 0.0;
+    const Vec3 f_t = scale * f_trial;
+    // A capped spring is reset so that -kt xi - m_eff gamma_t w equals the capped force. (Nested
+    // selects of single conditions: a loop over contacts vectorises only so.)
+    const Vec3 damping_part = g.m_eff * gamma_t * w / kt;
+    const Vec3 capped = scale * (xi + damping_part) - damping_part;
+    xi = Vec3(sliding ? (has_spring ? capped.x() : xi.x()) : xi.x(),
+              sliding ? (has_spring ? capped.y() : xi.y()) : xi.y(),
+              sliding ? (has_spring ? capped.z() : xi.z()) : xi.z());
 
     const Vec3 n_cross_ft = n.cross(f_t);
     return ContactForce{normal * n + f_t, -g.radius_i * n_cross_ft, -g.radius_j * n_cross_ft,

@@ -42,6 +42,7 @@ void NeighborList::build(const Box& box, Particles& particles) {
   } else {
     build_all_pairs(box, particles);
   }
+  list_.index_owners();
   ++builds_;
 }
 
@@ -163,6 +164,7 @@ void NeighborList::restore(Snapshot snapshot) {
                      "inconsistent rows, partners or image codes");
   }
   list_ = std::move(snapshot.list);
+  list_.index_owners();
   previous_ = PairList{};
   built_positions_ = std::move(snapshot.built_positions);
   built_h_inv_ = snapshot.built_h_inv;

@@ -33,9 +33,21 @@ struct PairList {
   std::vector<std::uint32_t> row_start;  // size N + 1
   std::vector<std::uint32_t> partner;
   std::vector<std::uint8_t> image;
+  // The row of each pair, derived from row_start by index_owners(): lets the force loop run over
+  // the pairs in one flat loop (contact/pair_forces.hpp) instead of a short loop per row, whose
+  // exits the branch predictor cannot foresee.
+  std::vector<std::uint32_t> owner;
 
   std::size_t rows() const { return row_start.empty() ? 0 : row_start.size() - 1; }
   std::size_t pairs() const { return partner.size(); }
+  void index_owners() {
+    owner.resize(pairs());
+    for (std::size_t i = 0; i < rows(); ++i) {
+      for (std::uint32_t s = row_start[i]; s < row_start[i + 1]; ++s) {
+        owner[s] = static_cast<std::uint32_t>(i);
+      }
+    }
+  }
 };
 
 }  // namespace flowarrest

@@ -1,0 +1,150 @@
+// The batched contact-force loop (contact/pair_forces.hpp) against a plain pair-by-pair loop over
+// the same list with the same model: forces, torques, springs, virial, energy and contact count,
+// over steps in which contacts form and break, with more listed pairs than one batch holds.
+#include "contact/pair_forces.hpp"
+
+#include <gtest/gtest.h>
+
+#include "contact/contact_history.hpp"
+#include "contact/hooke_history.hpp"
+#include "neighbor/neighbor_list.hpp"
+#include "test_random.hpp"
+
+namespace flowarrest {
+namespace {
+
+// What the batched loop must reproduce: every listed pair in list order, the model called on it
+// directly, the spring of a pair that does not touch erased.
+ContactSums reference_forces(const HookeHistory& model, const Box& box, Particles& p,
+                             const PairList& list, std::vector<Vec3>& xi, bool update, double dt) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.force[i].setZero();
+    p.torque[i].setZero();
+  }
+  const auto shifts = image_shifts(box);
+  ContactSums sums;
+  for (std::size_t i = 0; i < list.rows(); ++i) {
+    for (std::uint32_t s = list.row_start[i]; s < list.row_start[i + 1]; ++s) {
+      const std::uint32_t j = list.partner[s];
+      const Vec3 r_ij = p.position[i] - p.position[j] - shifts[list.image[s]];
+      if (!HookeHistory::touching(r_ij.squaredNorm(), p.radius[i], p.radius[j])) {
+        xi[s].setZero();
+        continue;
+      }
+      const ContactGeometry g{r_ij,
+                              r_ij.squaredNorm(),
+                              p.radius[i],
+                              p.radius[j],
+                              p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                              p.velocity[i] - p.velocity[j],
+                              p.omega[i],
+                              p.omega[j]};
+      const ContactForce c = model.evaluate(g, xi[s], update, dt);
+      p.force[i] += c.force_on_i;
+      p.force[j] -= c.force_on_i;
+      p.torque[i] += c.torque_i;
+      p.torque[j] += c.torque_j;
+      sums.virial += r_ij * c.force_on_i.transpose();
+      sums.elastic_energy += c.elastic_energy;
+      ++sums.contacts;
+    }
+  }
+  return sums;
+}
+
+// Largest componentwise difference relative to the largest component of b.
+double relative_difference(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double d = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    d = std::max(d, (a[k] - b[k]).cwiseAbs().maxCoeff());
+    scale = std::max(scale, b[k].cwiseAbs().maxCoeff());
+  }
+  return scale > 0.0 ? d / scale : d;
+}
+
+// A random, strongly overlapping packing (phi ~ 0.65) in a tilted cell, moving and spinning.
+Particles random_packing(const Box& box, std::size_t n, test::Random& random) {
+  Particles p;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 fractional(random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1));
+    const std::size_t i = p.add(static_cast<std::int64_t>(k + 1), random.uniform(0.95, 1.05),
+                                unit_mass_density, box.cartesian(fractional));
+    p.velocity[i] = random.vector(-0.05, 0.05);
+    p.omega[i] = random.vector(-0.05, 0.05);
+  }
+  return p;
+}
+
+TEST(PairForces, BatchedLoopEqualsPairByPairLoopWhileContactsFormAndBreak) {
+  test::Random random(7);
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(9.0, 10.0, 11.0), 3.5, -2.0, 4.0);
+  const std::size_t n = 1300;  // phi ~ 0.66
+  Particles batched = random_packing(box, n, random);
+  NeighborList neighbors(0.3);
+  neighbors.build(box, batched);
+  const PairList& list = neighbors.pairs();
+  ASSERT_GT(list.pairs(), 4 * detail::ContactBatch::capacity) << "several chunks";
+
+  HookeHistory model;
+  model.mu_s = 0.3;  // many sliding contacts too
+  ContactHistory history;
+  history.slots().assign(list.pairs(), Vec3::Zero());
+  std::vector<Vec3> reference_springs = history.slots();
+  Particles reference = batched;
+
+  std::size_t formed = 0, broken = 0;
+  std::vector<std::uint8_t> touched(list.pairs(), 0);
+  for (int step = 0; step < 40; ++step) {
+    const bool update = step > 0;  // the first evaluation as LAMMPS' setup
+    const ContactSums a = compute_pair_forces(model, box, batched, list, history, update, 0.02);
+    const ContactSums b =
+        reference_forces(model, box, reference, list, reference_springs, update, 0.02);
+    ASSERT_EQ(a.contacts, b.contacts) << "step " << step;
+    EXPECT_LT(relative_difference(batched.force, reference.force), 1e-12) << "step " << step;
+    EXPECT_LT(relative_difference(batched.torque, reference.torque), 1e-12) << "step " << step;
+    EXPECT_LT(relative_difference(history.slots(), reference_springs), 1e-12) << "step " << step;
+    EXPECT_LT((a.virial - b.virial).cwiseAbs().maxCoeff(), 1e-12 * b.virial.norm());
+    EXPECT_NEAR(a.elastic_energy, b.elastic_energy, 1e-12 * b.elastic_energy);
+    for (std::size_t s = 0; s < list.pairs(); ++s) {
+      const bool now = !history.slots()[s].isZero(0.0);
+      formed += now && !touched[s];
+      broken += !now && touched[s];
+      touched[s] = now;
+    }
+    // Move both copies alike (not by their forces: the test is of the loop, not of dynamics), so
+    // that pairs separate and meet again.
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 kick = random.vector(-0.02, 0.02);
+      batched.position[i] += kick;
+      reference.position[i] += kick;
+    }
+  }
+  EXPECT_GT(formed, 100u);
+  EXPECT_GT(broken, 100u) << "contacts must break for the erasure to be tested";
+}
+
+TEST(PairForces, SpringWrittenFromOutsideIsErasedWhenItsPairIsApart) {
+  test::Random random(11);
+  const Box box = Box::cube(10.0);
+  Particles p = random_packing(box, 900, random);
+  NeighborList neighbors(0.3);
+  neighbors.build(box, p);
+  const PairList& list = neighbors.pairs();
+  HookeHistory model;
+  ContactHistory history;
+  history.slots().assign(list.pairs(), Vec3::Zero());
+  compute_pair_forces(model, box, p, list, history, true, 0.02);
+  // A spring set by hand (as restore() does) on a pair that is apart: the loop must not trust its
+  // flags from the last evaluation, which say that this slot needs no erasing.
+  std::size_t apart = list.pairs();
+  for (std::size_t s = 0; s < list.pairs() && apart == list.pairs(); ++s) {
+    if (history.slots()[s].isZero(0.0)) apart = s;
+  }
+  ASSERT_LT(apart, list.pairs());
+  history.slots()[apart] = Vec3(1e-3, 0.0, 0.0);
+  compute_pair_forces(model, box, p, list, history, true, 0.02);
+  EXPECT_TRUE(history.slots()[apart].isZero(0.0));
+}
+
+}  // namespace
+}  // namespace flowarrest
