@@ -101,15 +101,18 @@ void select_touching(const Particles& p, const PairList& list,
 
 // Stages 2 (gather and evaluate). UpdateHistory is a template parameter so that the vectorised loop
 // has a single body.
+// A non-null `affine` is the cell's velocity gradient L: the contact's relative velocity then gets
+// the affine flow L r_ij on top of the peculiar velocities (see SimulationSpec).
 template <bool UpdateHistory, class Model>
 void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
-                    const std::vector<Vec3>& xi, double dt, BatchSums& sums) {
+                    const std::vector<Vec3>& xi, double dt, const Mat3* affine, BatchSums& sums) {
   const std::size_t size = b.size;
   for (std::size_t k = 0; k < size; ++k) {
     const std::uint32_t i = b.i[k], j = b.j[k];
     b.radius_i[k] = p.radius[i], b.radius_j[k] = p.radius[j];
     b.mass_i[k] = p.mass[i], b.mass_j[k] = p.mass[j];
-    const Vec3 v = p.velocity[i] - p.velocity[j];
+    Vec3 v = p.velocity[i] - p.velocity[j];
+    if (affine) v += *affine * Vec3(b.rx[k], b.ry[k], b.rz[k]);
     b.vx[k] = v.x(), b.vy[k] = v.y(), b.vz[k] = v.z();
     const Vec3& oi = p.omega[i];
     const Vec3& oj = p.omega[j];
@@ -167,11 +170,12 @@ inline void scatter_batch(const ContactBatch& b, Particles& p, std::vector<Vec3>
 }  // namespace detail
 
 // Sets particles.force and particles.torque to the contact forces of all touching listed pairs.
-// The history of a listed pair that does not touch is erased (LAMMPS semantics).
+// The history of a listed pair that does not touch is erased (LAMMPS semantics). A non-null
+// affine_gradient (the cell's L) adds the affine flow L r_ij to each contact's relative velocity.
 template <class Model>
 ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p,
                                 const PairList& list, ContactHistory& history, bool update_history,
-                                double dt) {
+                                double dt, const Mat3* affine_gradient = nullptr) {
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     p.force[i].setZero();
@@ -187,9 +191,9 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
     const std::size_t end = std::min(list.pairs(), start + detail::ContactBatch::capacity);
     detail::select_touching<Model>(p, list, shifts, start, end, view, batch);
     if (update_history) {
-      detail::evaluate_batch<true>(model, batch, p, view.springs, dt, batch_sums);
+      detail::evaluate_batch<true>(model, batch, p, view.springs, dt, affine_gradient, batch_sums);
     } else {
-      detail::evaluate_batch<false>(model, batch, p, view.springs, dt, batch_sums);
+      detail::evaluate_batch<false>(model, batch, p, view.springs, dt, affine_gradient, batch_sums);
     }
     detail::scatter_batch(batch, p, view.springs);
     contacts += batch.size;

@@ -84,6 +84,11 @@ const std::vector<Key>& table() {
       {"contact.limit_damping", "-",
        "set a normal force that damping would make attractive to zero (LAMMPS limit_damping)",
        Flag{[](RunConfig& c) { return &c.contact.limit_damping; }}},
+      {"contact.affine_velocity", "-",
+       "contacts see the cell's affine flow L r_ij on top of the peculiar velocities, so that "
+       "their "
+       "dashpots damp the cell's motion too (off: LAMMPS fix nph/sphere and the paper)",
+       Flag{[](RunConfig& c) { return &c.contact.affine_velocity; }}},
       {"integration.dt", "tau0", "time step", F64{[](RunConfig& c) { return &c.integration.dt; }},
        Range{0, 1, true}},
       {"integration.skin", "d", "neighbour-list skin",

@@ -42,6 +42,7 @@ struct RunConfig {
     double gamma_t = 0.25;
     double mu_s = 1.0;
     bool limit_damping = false;
+    bool affine_velocity = false;
   } contact;
   struct Integration {
     double dt = 0.02;

@@ -74,10 +74,11 @@ ContactNetwork contact_network_from(std::span<const PlainContact> contacts);
 // Fills `out` (cleared first) with the touching pairs of the list and the forces that `model`
 // gives them in the current state. `history` must hold one spring per listed pair (as after
 // Simulation::setup()); the springs are copied, never changed. Throws SimulationError otherwise.
+// affine_gradient as for compute_pair_forces (Simulation::contact_velocity_gradient()).
 template <class Model>
 void build_contact_network(ContactNetwork& out, const Model& model, const Box& box,
-                           const Particles& p, const PairList& list,
-                           const ContactHistory& history) {
+                           const Particles& p, const PairList& list, const ContactHistory& history,
+                           const Mat3* affine_gradient = nullptr) {
   const std::vector<Vec3>& springs = history.slots();
   if (springs.size() != list.pairs() || (list.rows() != 0 && list.rows() != p.size())) {
     throw SimulationError("contact network: " + std::to_string(springs.size()) +
@@ -99,7 +100,8 @@ void build_contact_network(ContactNetwork& out, const Model& model, const Box& b
                               p.radius[a],
                               p.radius[b],
                               p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]),
-                              p.velocity[a] - p.velocity[b],
+                              p.velocity[a] - p.velocity[b] +
+                                  (affine_gradient ? Vec3(*affine_gradient * r_ij) : Vec3::Zero()),
                               p.omega[a],
                               p.omega[b]};
       Vec3 xi = springs[s];  // a copy: measuring never advances or rescales the stored spring

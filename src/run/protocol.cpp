@@ -32,6 +32,7 @@ SimulationSpec simulation_spec(const RunConfig& c, std::size_t n) {
   spec.contact.gamma_t = c.contact.gamma_t;
   spec.contact.mu_s = c.contact.mu_s;
   spec.contact.limit_damping = c.contact.limit_damping;
+  spec.affine_contact_velocity = c.contact.affine_velocity;
   spec.dt = c.integration.dt;
   spec.skin = c.integration.skin;
   spec.sort_interval = c.integration.sort_interval;
@@ -132,7 +133,8 @@ Protocol::Protocol(const RunConfig& config, Checkpoint cp)
 const ContactNetwork& Protocol::contact_network() {
   if (network_step_ != step()) {
     build_contact_network(network_, sim_.spec().contact, sim_.state().box, sim_.state().particles,
-                          sim_.neighbors().pairs(), sim_.history());
+                          sim_.neighbors().pairs(), sim_.history(),
+                          sim_.contact_velocity_gradient());
     network_step_ = step();
   }
   return network_;

@@ -142,7 +142,7 @@ void Simulation::rebuild_neighbors() {
 
 void Simulation::compute_forces(bool update_history) {
   sums_ = compute_pair_forces(spec_.contact, state_.box, state_.particles, neighbors_.pairs(),
-                              history_, update_history, spec_.dt);
+                              history_, update_history, spec_.dt, contact_velocity_gradient());
 }
 
 }  // namespace flowarrest

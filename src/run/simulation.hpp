@@ -34,6 +34,11 @@ struct SimulationSpec {
   // The stress-controlled cell (integrate/stress_controlled.hpp); absent: the cell stays fixed
   // and the spheres move by velocity Verlet.
   std::optional<StressControlSpec> stress_control;
+  // Contacts see the full relative velocity, peculiar plus the cell's affine flow L r_ij, so that
+  // their dashpots (and tangential springs) resist the cell's deformation too (physics.md's
+  // option). Off by default: LAMMPS' fix nph/sphere and the paper use the peculiar velocities
+  // alone, and then nothing but the cell drag damps the cell's motion. No effect in a fixed cell.
+  bool affine_contact_velocity = false;
 };
 
 class Simulation {
@@ -62,6 +67,11 @@ class Simulation {
   }
   StressControlledIntegrator* stress_control() {
     return cell_integrator_ ? &*cell_integrator_ : nullptr;
+  }
+  // The velocity gradient the contacts see (spec.affine_contact_velocity), else nullptr.
+  const Mat3* contact_velocity_gradient() const {
+    return spec_.affine_contact_velocity && cell_integrator_ ? &cell_integrator_->cell_velocity()
+                                                             : nullptr;
   }
   // Cell flips done so far (stress-controlled cell only).
   std::uint64_t flips() const { return flips_; }
