@@ -10,7 +10,10 @@ a run that did not arrest) the means of: gamma_dot; phi; the per-sample contact 
 mean contact stress tensor (tau/p of the time-averaged tensor, which fluctuations do not bias);
 the shares of the applied shear stress tau_a carried by the contacts (-pxy / tau_a), the drag
 (drag_xy / tau_a), the kinetic stress (-kin_xy / tau_a; runs written before that column existed
-show nan) and the rest (the cell's inertia, which averages to zero in a steady state).
+show nan) and the rest, which is the cell's inertia: the cell equation W dL/dt = V (P_int - P_a)
+- drag makes the four add up to 1 on average, and a flow whose rate still changes leaves the
+rest W dL_xy/dt / (V tau_a); inertia_from_rate estimates that from the change of gamma_dot over
+the window (L_xy ~ 2 gamma_dot in simple shear), as a check of the balance.
 Column affine: 1 for runs with contact.affine_velocity = true.
 """
 import glob
@@ -66,14 +69,22 @@ def shear_row(run_dir):
            summary["outcome"], t_c if t_c is not None else math.nan]
     late = t >= 0.5 * t[-1]
     if arrested or not late.any():
-        return row + [math.nan] * 9
+        return row + [math.nan] * 10
     contact = -data["pxy"][late].mean() / tau_a
     drag = data["drag_xy"][late].mean() / tau_a
     names = data.dtype.names
     kinetic = -data["kin_xy"][late].mean() / tau_a if "kin_xy" in names else math.nan
+    t0, t1 = t[late][0], t[-1]
+    span = min(300.0, (t1 - t0) / 4)
+    rate_change = (data["gamma_dot"][t > t1 - span].mean()
+                   - data["gamma_dot"][late & (t < t0 + span)].mean())
+    cell_mass = config["system"]["n"] / config["cell"]["omega_g"] ** 2
+    volume = (data["lx"] * data["ly"] * data["lz"])[late].mean()
+    inertia = cell_mass * 2 * rate_change / (volume * (t1 - t0 - span) * tau_a)
     return row + [data["gamma_dot"][late].mean(), data["phi"][late].mean(),
                   data["mu"][late].mean(), mean_tensor_mu(data, late), contact, drag, kinetic,
-                  1 - contact - drag - (0 if math.isnan(kinetic) else kinetic), float(t[late][0])]
+                  1 - contact - drag - (0 if math.isnan(kinetic) else kinetic), inertia,
+                  float(t0)]
 
 
 def main():
@@ -86,7 +97,8 @@ def main():
         print(",".join(f"{x:.4g}" for x in compaction_row(run_dir)))
     print("# shear (volumetric drag 2e-3); late window: t >= half of the run")
     print("affine,seed,shear_drag,tau_ratio,outcome,t_c,gamma_dot_late,phi_late,mu_late,"
-          "mu_of_mean_stress,contact_share,drag_share,kinetic_share,rest_share,late_from")
+          "mu_of_mean_stress,contact_share,drag_share,kinetic_share,rest_share,inertia_from_rate,"
+          "late_from")
     for run_dir in sorted(glob.glob(os.path.join(out, "*shear_*"))):
         if not os.path.exists(os.path.join(run_dir, "summary.json")):
             continue

@@ -112,7 +112,9 @@ const std::vector<Key>& table() {
        "drag rate on the diagonal (dilation) components of the cell velocity (LAMMPS drag D "
        "with Pdamp: 2 D / Pdamp)",
        F64{[](RunConfig& c) { return &c.cell.volumetric_drag; }}, Range{0, inf, false, true}},
-      {"cell.shear_drag", "1/tau0", "drag rate on the off-diagonal (shear) components",
+      {"cell.shear_drag", "1/tau0",
+       "drag rate on the off-diagonal (shear) components (0: the drag carries none of the "
+       "applied shear stress; docs/stress_control.md)",
        F64{[](RunConfig& c) { return &c.cell.shear_drag; }}, Range{0, inf, false, true}},
       {"cell.reference_reset_interval", "steps",
        "reset the reference cell H0 every this many steps (LAMMPS nreset; 0: never)",

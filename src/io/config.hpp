@@ -58,8 +58,9 @@ struct RunConfig {
   } stress;
   struct Cell {
     double omega_g = 0.1;
-    double volumetric_drag = 2e-3;
-    double shear_drag = 2e-3;
+    // Defaults from the study in docs/stress_control.md ("Choosing the drag").
+    double volumetric_drag = 3e-3;
+    double shear_drag = 0.0;
     std::uint64_t reference_reset_interval = 1;
     double flip_tilt = 0.6;
     bool rotational_kinetic_stress = true;

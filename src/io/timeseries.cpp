@@ -31,8 +31,9 @@ const std::vector<std::string>& timeseries_columns() {
       "a_c",       "a_n",      "a_t",       "a_c_star", "a_n_star", "a_t_star", "a_star_sum",
       "mu_fabric", "a_c_proj", "a_n_proj",  "a_t_proj", "coax_c",   "coax_n",   "coax_t",
       "f0",        "e_kin",    "e_rot",     "e_el",     "e_cell",   "drag_p",   "drag_xy",
-      "kin_xy",    "pxx",      "pyy",       "pzz",      "pxy",      "pxz",      "pyz",
-      "lx",        "ly",       "lz",        "xy",       "xz",       "yz",       "flips"};
+      "kin_xy",    "cell_pxy", "pxx",       "pyy",      "pzz",      "pxy",      "pxz",
+      "pyz",       "lx",       "ly",        "lz",       "xy",       "xz",       "yz",
+      "flips"};
   return columns;
 }
 
@@ -74,6 +75,7 @@ std::string format_row(const Row& r) {
                            r.drag_stress.trace() / 3.0,
                            r.drag_stress(0, 1),
                            m.kinetic_stress(0, 1),
+                           r.cell_internal_stress(0, 1),
                            p(0, 0),
                            p(1, 1),
                            p(2, 2),

@@ -163,6 +163,7 @@ Row Protocol::measure_row() {
   row.elastic_energy = sim_.contact_sums().elastic_energy;
   row.cell_energy = cell.cell_energy(s.box);
   row.drag_stress = cell.drag_stress(s.box);
+  row.cell_internal_stress = cell.internal_stress();
   row.h = s.box.h();
   row.flips = sim_.flips();
   return row;

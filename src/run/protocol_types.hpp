@@ -23,7 +23,10 @@ struct Row {
   double elastic_energy = 0.0;      // springs of the last force computation
   double cell_energy = 0.0;         // StressControlledIntegrator::cell_energy
   Mat3 drag_stress = Mat3::Zero();  // stress carried by the cell drag (kn/d)
-  Mat3 h = Mat3::Identity();        // the cell
+  // The internal stress (contact virial + kinetic) / V that the cell saw at its last kick, from
+  // the forces of the dynamics (half-step velocities in the dashpots) (kn/d).
+  Mat3 cell_internal_stress = Mat3::Zero();
+  Mat3 h = Mat3::Identity();  // the cell
   std::uint64_t flips = 0;
 };
 

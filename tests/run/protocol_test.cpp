@@ -55,11 +55,34 @@ TEST(Protocol, CompactsTheGasToADensePacking) {
                      phi.back(), r.series.values("z").back(), r.seconds));
 }
 
+// The default volumetric drag was chosen so that the compaction is monotonic (physics.md): a
+// drag too weak lets the heavy cell overshoot and bounce back, phi dropping by 0.04-0.2
+// (docs/stress_control.md). Drops of 1e-3 - 2e-3 at N = 400 are the packing's dilatancy once
+// sheared, not a bounce.
+TEST(Protocol, CompactionWithTheDefaultDragIsMonotonic) {
+  for (int seed : {21, 22, 23}) {
+    const Result r = run_protocol(fmt::format(
+        "[system]\nn = 400\nseed = {}\n[stress]\ntau_ratio = 0.2\n[run]\nt_max = 2000\n", seed));
+    const std::vector<double> phi = r.series.values("phi");
+    double peak = 0.0, drop = 0.0;
+    for (double v : phi) {
+      peak = std::max(peak, v);
+      drop = std::max(drop, peak - v);
+    }
+    EXPECT_LT(drop, 5e-3) << "seed " << seed;
+    EXPECT_GT(phi.back(), 0.55) << "seed " << seed;
+    report(fmt::format("compaction N = 400, seed {}: largest drop of phi {:.2e}, final phi {:.4f}",
+                       seed, drop, phi.back()));
+  }
+}
+
 TEST(Protocol, LowShearStressArrests) {
-  // mu_s = 1 well below its transition (tau_a/p_a ~ 0.35 at N = 1e4).
+  // mu_s = 1 well below its transition (tau_a/p_a ~ 0.35 at N = 1e4). With a shear drag: without
+  // one (the default) the arrested packing and the cell keep oscillating elastically, gamma_dot
+  // falls below 1e-9 only after some 1e4-1e5 tau0 (docs/stress_control.md), too long for a test.
   const Result r = run_protocol(
       "[system]\nn = 400\nseed = 2\n[stress]\ntau_ratio = 0.1\n[run]\nt_max = 30000\n"
-      "[arrest]\nhold_time = 200\n");
+      "[cell]\nshear_drag = 2e-3\n[arrest]\nhold_time = 200\n");
   EXPECT_EQ(r.summary["outcome"], "arrested");
   EXPECT_EQ(r.summary["stop_reason"], "arrested");
   EXPECT_FALSE(r.summary["censored"].get<bool>());

@@ -20,9 +20,12 @@ namespace {
 namespace fs = std::filesystem;
 
 // Dense by t ~ 900 and sheared hard enough to flip the cell; a thin skin and a long sort
-// interval, so that the neighbour list is rebuilt often between reorderings.
+// interval, so that the neighbour list is rebuilt often between reorderings. Drags on all of the
+// cell (physics.md's LAMMPS value): without a shear drag this packing flows too fast to stay
+// dense, and the cell's drag state is then part of what the checkpoint carries.
 const char* const config_text =
     "[system]\nn = 300\nseed = 9\n[stress]\ntau_ratio = 0.6\n"
+    "[cell]\nvolumetric_drag = 2e-3\nshear_drag = 2e-3\n"
     "[integration]\nskin = 0.1\nsort_interval = 5000\n"
     "[run]\nt_max = 1200\nsnapshot_interval = 300\ncheckpoint_interval = 400\n";
 
@@ -79,15 +82,22 @@ class Resume : public ::testing::Test {
     ASSERT_GT(s["performance"]["flips"].get<int>(), 0);
     ASSERT_GT(s["final"]["phi"].get<double>(), 0.55);
     ASSERT_GT(s["performance"]["neighbor_builds"].get<int>(), 100);
+    reference_valid_ = true;
   }
   static void TearDownTestSuite() {
     delete reference_;
     reference_ = nullptr;
   }
   static std::string reference() { return *reference_ / "run"; }
+  // A failed check in SetUpTestSuite only skips the tests; each test fails on this instead.
+  void SetUp() override {
+    ASSERT_TRUE(reference_valid_) << "the reference run failed its checks (SetUpTestSuite)";
+  }
   static test::ScratchDir* reference_;
+  static bool reference_valid_;
 };
 test::ScratchDir* Resume::reference_ = nullptr;
+bool Resume::reference_valid_ = false;
 
 TEST_F(Resume, AfterAStopIsBitwiseTheUninterruptedRun) {
   test::ScratchDir dir;
