@@ -91,30 +91,28 @@ void StressControlledIntegrator::set_cell_velocity(const Mat3& velocity) {
 }
 
 Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
-  // Scalars in the loop: faster than Eigen's 3x3 outer products here.
-  double t[6] = {0, 0, 0, 0, 0, 0};
+  // Six scalar sums over plain doubles: the loop vectorises (Eigen's 3x3 outer products and
+  // Vec3 locals would keep it scalar).
+  const double* const v = p.velocity.data()->data();
+  const double* const w = p.omega.data()->data();
+  const double* const mass = p.mass.data();
+  const double rotation = spec_.rotational_kinetic_stress ? 1.0 : 0.0;
+  const double* const inertia = p.inertia.data();
+  double xx = 0, yy = 0, zz = 0, xy = 0, xz = 0, yz = 0;
+#pragma omp simd reduction(+ : xx, yy, zz, xy, xz, yz)
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3& v = p.velocity[i];
-    const double m = p.mass[i];
-    t[0] += m * v.x() * v.x();
-    t[1] += m * v.y() * v.y();
-    t[2] += m * v.z() * v.z();
-    t[3] += m * v.x() * v.y();
-    t[4] += m * v.x() * v.z();
-    t[5] += m * v.y() * v.z();
-    if (spec_.rotational_kinetic_stress) {
-      const Vec3& w = p.omega[i];
-      const double inertia = p.inertia[i];
-      t[0] += inertia * w.x() * w.x();
-      t[1] += inertia * w.y() * w.y();
-      t[2] += inertia * w.z() * w.z();
-      t[3] += inertia * w.x() * w.y();
-      t[4] += inertia * w.x() * w.z();
-      t[5] += inertia * w.y() * w.z();
-    }
+    const double m = mass[i], in = rotation * inertia[i];
+    const double vx = v[3 * i], vy = v[3 * i + 1], vz = v[3 * i + 2];
+    const double wx = w[3 * i], wy = w[3 * i + 1], wz = w[3 * i + 2];
+    xx += m * vx * vx + in * wx * wx;
+    yy += m * vy * vy + in * wy * wy;
+    zz += m * vz * vz + in * wz * wz;
+    xy += m * vx * vy + in * wx * wy;
+    xz += m * vx * vz + in * wx * wz;
+    yz += m * vy * vz + in * wy * wz;
   }
   Mat3 k;
-  k << t[0], t[3], t[4], t[3], t[1], t[5], t[4], t[5], t[2];
+  k << xx, xy, xz, xy, yy, yz, xz, yz, zz;
   return k;
 }
 
@@ -257,7 +255,9 @@ struct VelocityScaling {
 void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& virial) {
   if (!ready_) throw SimulationError("stress-controlled integrator: first_half before setup");
   ++steps_;
-  kinetic_tensor_ = kinetic_of(p);
+  // LAMMPS recomputes the kinetic tensor here; the velocities are those the last second_half()
+  // (or setup(), or the restored state) left, whose tensor kinetic_tensor_ already holds, so the
+  // pass over the spheres is saved (it was a third of the cell's cost per step).
   if (spec_.reference_reset_interval > 0 && steps_ % spec_.reference_reset_interval == 0) {
     reset_reference(box);
   }
@@ -269,15 +269,25 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
   const Box end = moved_half(middle);
   const AffineMap to_middle(box, middle), to_end(middle, end);
   const VelocityScaling scale(cell_velocity_, mtk_rate_, dt_);
-  const double half = 0.5 * dt_;
+  // Locals and raw pointers, so that the loop vectorises (a member or a vector's data pointer
+  // could alias the stores).
+  const double dt = dt_, half = 0.5 * dt_;
+  Vec3* const velocity = p.velocity.data();
+  Vec3* const omega = p.omega.data();
+  Vec3* const position = p.position.data();
+  const Vec3* const force = p.force.data();
+  const Vec3* const torque = p.torque.data();
+  const double* const mass = p.mass.data();
+  const double* const inertia = p.inertia.data();
+  // The arrays are distinct: no run-time alias checks (more than GCC will version for).
+#pragma GCC ivdep
   for (std::size_t i = 0; i < p.size(); ++i) {
-    Vec3& v = p.velocity[i];
+    Vec3 v = velocity[i];
     scale(v);
-    v += (half / p.mass[i]) * p.force[i];
-    p.omega[i] += (half / p.inertia[i]) * p.torque[i];
-    Vec3& r = p.position[i];
-    r = to_middle(r) + dt_ * v;
-    r = to_end(r);
+    v += (half / mass[i]) * force[i];
+    velocity[i] = v;
+    omega[i] += (half / inertia[i]) * torque[i];
+    position[i] = to_end(to_middle(position[i]) + dt * v);
   }
   box = end;
   velocity_gradient_integral_ += dt_ * cell_velocity_;
@@ -287,34 +297,21 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
 void StressControlledIntegrator::second_half(const Box& box, Particles& p, const Mat3& virial) {
   const VelocityScaling scale(cell_velocity_, mtk_rate_, dt_);
   const double half = 0.5 * dt_;
-  // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities
-  // (summed in the same pass).
-  double t[6] = {0, 0, 0, 0, 0, 0};
-  const bool rotation = spec_.rotational_kinetic_stress;
+  Vec3* const velocity = p.velocity.data();
+  Vec3* const omega = p.omega.data();
+  const Vec3* const force = p.force.data();
+  const Vec3* const torque = p.torque.data();
+  const double* const mass = p.mass.data();
+  const double* const inertia = p.inertia.data();
+  // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities.
+#pragma GCC ivdep
   for (std::size_t i = 0; i < p.size(); ++i) {
-    Vec3& v = p.velocity[i];
-    v += (half / p.mass[i]) * p.force[i];
-    Vec3& w = p.omega[i];
-    w += (half / p.inertia[i]) * p.torque[i];
+    Vec3 v = velocity[i] + (half / mass[i]) * force[i];
     scale(v);
-    const double m = p.mass[i];
-    t[0] += m * v.x() * v.x();
-    t[1] += m * v.y() * v.y();
-    t[2] += m * v.z() * v.z();
-    t[3] += m * v.x() * v.y();
-    t[4] += m * v.x() * v.z();
-    t[5] += m * v.y() * v.z();
-    if (rotation) {
-      const double inertia = p.inertia[i];
-      t[0] += inertia * w.x() * w.x();
-      t[1] += inertia * w.y() * w.y();
-      t[2] += inertia * w.z() * w.z();
-      t[3] += inertia * w.x() * w.y();
-      t[4] += inertia * w.x() * w.z();
-      t[5] += inertia * w.y() * w.z();
-    }
+    velocity[i] = v;
+    omega[i] += (half / inertia[i]) * torque[i];
   }
-  kinetic_tensor_ << t[0], t[3], t[4], t[3], t[1], t[5], t[4], t[5], t[2];
+  kinetic_tensor_ = kinetic_of(p);
   kick_cell(box, virial, kinetic_tensor_);
 }
 

@@ -81,6 +81,8 @@ class StressControlledIntegrator {
   void setup(const Box& box, const Particles& p, const Mat3& virial);
   // Before the new forces (LAMMPS initial_integrate): cell kick, velocity scaling, kick of v and
   // omega, drift of the spheres and of the cell. virial: the contact virial of the current forces.
+  // The velocities must be those that setup(), restore() or the last second_half() left: their
+  // kinetic tensor is reused, not recomputed.
   void first_half(Box& box, Particles& p, const Mat3& virial);
   // After the new forces (LAMMPS final_integrate): kick, velocity scaling, cell kick.
   void second_half(const Box& box, Particles& p, const Mat3& virial);

@@ -13,20 +13,37 @@ VelocityVerlet::VelocityVerlet(double dt) : dt_(dt) {
   }
 }
 
+// Raw pointers and locals, and no alias checks (the arrays are distinct): the loops vectorise.
 void VelocityVerlet::first_half(Particles& p) const {
-  const double half = 0.5 * dt_;
+  const double dt = dt_, half = 0.5 * dt_;
+  Vec3* const velocity = p.velocity.data();
+  Vec3* const position = p.position.data();
+  Vec3* const omega = p.omega.data();
+  const Vec3* const force = p.force.data();
+  const Vec3* const torque = p.torque.data();
+  const double* const mass = p.mass.data();
+  const double* const inertia = p.inertia.data();
+#pragma GCC ivdep
   for (std::size_t i = 0; i < p.size(); ++i) {
-    p.velocity[i] += (half / p.mass[i]) * p.force[i];
-    p.position[i] += dt_ * p.velocity[i];
-    p.omega[i] += (half / p.inertia[i]) * p.torque[i];
+    const Vec3 v = velocity[i] + (half / mass[i]) * force[i];
+    velocity[i] = v;
+    position[i] += dt * v;
+    omega[i] += (half / inertia[i]) * torque[i];
   }
 }
 
 void VelocityVerlet::second_half(Particles& p) const {
   const double half = 0.5 * dt_;
+  Vec3* const velocity = p.velocity.data();
+  Vec3* const omega = p.omega.data();
+  const Vec3* const force = p.force.data();
+  const Vec3* const torque = p.torque.data();
+  const double* const mass = p.mass.data();
+  const double* const inertia = p.inertia.data();
+#pragma GCC ivdep
   for (std::size_t i = 0; i < p.size(); ++i) {
-    p.velocity[i] += (half / p.mass[i]) * p.force[i];
-    p.omega[i] += (half / p.inertia[i]) * p.torque[i];
+    velocity[i] += (half / mass[i]) * force[i];
+    omega[i] += (half / inertia[i]) * torque[i];
   }
 }
 
