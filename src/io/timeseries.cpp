@@ -33,7 +33,7 @@ const std::vector<std::string>& timeseries_columns() {
       "f0",        "e_kin",    "e_rot",     "e_el",     "e_cell",   "drag_p",   "drag_xy",
       "kin_xy",    "cell_pxy", "pxx",       "pyy",      "pzz",      "pxy",      "pxz",
       "pyz",       "lx",       "ly",        "lz",       "xy",       "xz",       "yz",
-      "flips"};
+      "flips",     "l_xx",     "l_yy",      "l_zz",     "l_xy",     "l_xz",     "l_yz"};
   return columns;
 }
 
@@ -89,7 +89,12 @@ std::string format_row(const Row& r) {
                            r.h(0, 2),
                            r.h(1, 2)};
   for (double v : values) fmt::format_to(out, ",{:.10g}", v);
-  fmt::format_to(out, ",{}\n", r.flips);
+  fmt::format_to(out, ",{}", r.flips);
+  const Mat3& l = r.rate.velocity_gradient;
+  for (double v : {l(0, 0), l(1, 1), l(2, 2), l(0, 1), l(0, 2), l(1, 2)}) {
+    fmt::format_to(out, ",{:.10g}", v);
+  }
+  fmt::format_to(out, "\n");
   return fmt::to_string(b);
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "io/checkpoint.hpp"
+#include "measure/strain_rate.hpp"
 
 #ifndef FLOWARREST_VERSION
 #define FLOWARREST_VERSION "unknown"
@@ -51,6 +52,24 @@ nlohmann::json late_means(const TimeSeries& ts, double t_from) {
     }
     j[c] = count > 0 ? nlohmann::json(sum / static_cast<double>(count)) : nlohmann::json(nullptr);
   }
+  // gamma_dot of the window's mean velocity gradient (each row's interval mean weighted by its
+  // length): the net shear rate. Unlike the mean of gamma_dot, a norm, it does not count an
+  // elastic oscillation of the cell, so it tells an arrested but ringing packing (net ~ 0) from a
+  // flowing one.
+  const char* const l_names[6] = {"l_xx", "l_yy", "l_zz", "l_xy", "l_xz", "l_yz"};
+  const int l_index[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+  Mat3 integral = Mat3::Zero();
+  double duration = 0.0;
+  for (std::size_t k = std::max<std::size_t>(first, 1); k < ts.rows.size(); ++k) {
+    const double dt = ts.rows[k][t] - ts.rows[k - 1][t];
+    if (!(dt > 0.0) || !std::isfinite(ts.rows[k][ts.column("l_xy")])) continue;
+    for (int c = 0; c < 6; ++c) {
+      integral(l_index[c][0], l_index[c][1]) += dt * ts.rows[k][ts.column(l_names[c])];
+    }
+    duration += dt;
+  }
+  j["net_gamma_dot"] =
+      duration > 0.0 ? nlohmann::json(shear_rate(integral / duration)) : nlohmann::json(nullptr);
   return j;
 }
 

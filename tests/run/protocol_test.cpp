@@ -122,11 +122,31 @@ TEST(Protocol, HighShearStressStillFlowsAtTheEnd) {
   EXPECT_GT(late["phi"].get<double>(), 0.5);
   EXPECT_EQ(late["t_from"].get<double>(), 2400.0);
   EXPECT_EQ(late["rows"].get<int>(), 601);
+  // A steady flow: the net rate (of the mean velocity gradient) is close to the mean rate.
+  EXPECT_GT(late["net_gamma_dot"].get<double>(), 0.5 * late["gamma_dot"].get<double>());
+  report(fmt::format(
+      "flow N = 400, mu_s = 1, tau_a/p_a = 0.6: late (t > 2400) gamma_dot {:.3e} "
+      "(net {:.3e}), phi {:.4f}, z {:.3f}, mu {:.4f}; {:.1f} s",
+      late["gamma_dot"].get<double>(), late["net_gamma_dot"].get<double>(),
+      late["phi"].get<double>(), late["z"].get<double>(), late["mu"].get<double>(), r.seconds));
+}
+
+// With the default drags (no shear drag) an arrested packing and the cell keep oscillating
+// elastically: gamma_dot, a norm, stays above the arrest threshold, while the net rate of the
+// late window is an order of magnitude lower and far below any flow (docs/stress_control.md).
+TEST(Protocol, ArrestedPackingWithoutShearDragOscillatesAboutNoNetStrain) {
+  const Result r =
+      run_protocol("[system]\nn = 400\nseed = 2\n[stress]\ntau_ratio = 0.1\n[run]\nt_max = 6000\n");
+  EXPECT_EQ(r.summary["outcome"], "flowing");  // the arrest threshold 1e-9 is not reached
+  const auto& late = r.summary["late_time_means"];
+  const double mean = late["gamma_dot"].get<double>(), net = late["net_gamma_dot"].get<double>();
+  EXPECT_GT(mean, 1e-9);
+  EXPECT_LT(net, 0.2 * mean);
+  EXPECT_LT(net, 1e-6);
   report(
-      fmt::format("flow N = 400, mu_s = 1, tau_a/p_a = 0.6: late (t > 2400) gamma_dot {:.3e}, phi "
-                  "{:.4f}, z {:.3f}, mu {:.4f}; {:.1f} s",
-                  late["gamma_dot"].get<double>(), late["phi"].get<double>(),
-                  late["z"].get<double>(), late["mu"].get<double>(), r.seconds));
+      fmt::format("N = 400, tau_a/p_a = 0.1, default drags: late (t > {}) gamma_dot {:.2e}, "
+                  "net {:.2e}, phi {:.4f}",
+                  late["t_from"].get<double>(), mean, net, late["phi"].get<double>()));
 }
 
 // The other initial states: a LAMMPS data file and another run's checkpoint (a packing put
