@@ -269,25 +269,17 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
   const Box end = moved_half(middle);
   const AffineMap to_middle(box, middle), to_end(middle, end);
   const VelocityScaling scale(cell_velocity_, mtk_rate_, dt_);
-  // Locals and raw pointers, so that the loop vectorises (a member or a vector's data pointer
-  // could alias the stores).
+  // Locals and IntegrationArrays, so that the loop vectorises (particles/particles.hpp).
   const double dt = dt_, half = 0.5 * dt_;
-  Vec3* const velocity = p.velocity.data();
-  Vec3* const omega = p.omega.data();
-  Vec3* const position = p.position.data();
-  const Vec3* const force = p.force.data();
-  const Vec3* const torque = p.torque.data();
-  const double* const mass = p.mass.data();
-  const double* const inertia = p.inertia.data();
-  // The arrays are distinct: no run-time alias checks (more than GCC will version for).
+  const IntegrationArrays a(p);
 #pragma GCC ivdep
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    Vec3 v = velocity[i];
+  for (std::size_t i = 0; i < a.size; ++i) {
+    Vec3 v = a.velocity[i];
     scale(v);
-    v += (half / mass[i]) * force[i];
-    velocity[i] = v;
-    omega[i] += (half / inertia[i]) * torque[i];
-    position[i] = to_end(to_middle(position[i]) + dt * v);
+    v += (half / a.mass[i]) * a.force[i];
+    a.velocity[i] = v;
+    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+    a.position[i] = to_end(to_middle(a.position[i]) + dt * v);
   }
   box = end;
   velocity_gradient_integral_ += dt_ * cell_velocity_;
@@ -297,19 +289,14 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
 void StressControlledIntegrator::second_half(const Box& box, Particles& p, const Mat3& virial) {
   const VelocityScaling scale(cell_velocity_, mtk_rate_, dt_);
   const double half = 0.5 * dt_;
-  Vec3* const velocity = p.velocity.data();
-  Vec3* const omega = p.omega.data();
-  const Vec3* const force = p.force.data();
-  const Vec3* const torque = p.torque.data();
-  const double* const mass = p.mass.data();
-  const double* const inertia = p.inertia.data();
+  const IntegrationArrays a(p);
   // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities.
 #pragma GCC ivdep
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    Vec3 v = velocity[i] + (half / mass[i]) * force[i];
+  for (std::size_t i = 0; i < a.size; ++i) {
+    Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
     scale(v);
-    velocity[i] = v;
-    omega[i] += (half / inertia[i]) * torque[i];
+    a.velocity[i] = v;
+    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
   }
   kinetic_tensor_ = kinetic_of(p);
   kick_cell(box, virial, kinetic_tensor_);

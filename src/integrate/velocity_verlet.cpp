@@ -13,37 +13,26 @@ VelocityVerlet::VelocityVerlet(double dt) : dt_(dt) {
   }
 }
 
-// Raw pointers and locals, and no alias checks (the arrays are distinct): the loops vectorise.
+// Locals and IntegrationArrays, so that the loops vectorise (particles/particles.hpp).
 void VelocityVerlet::first_half(Particles& p) const {
   const double dt = dt_, half = 0.5 * dt_;
-  Vec3* const velocity = p.velocity.data();
-  Vec3* const position = p.position.data();
-  Vec3* const omega = p.omega.data();
-  const Vec3* const force = p.force.data();
-  const Vec3* const torque = p.torque.data();
-  const double* const mass = p.mass.data();
-  const double* const inertia = p.inertia.data();
+  const IntegrationArrays a(p);
 #pragma GCC ivdep
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3 v = velocity[i] + (half / mass[i]) * force[i];
-    velocity[i] = v;
-    position[i] += dt * v;
-    omega[i] += (half / inertia[i]) * torque[i];
+  for (std::size_t i = 0; i < a.size; ++i) {
+    const Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
+    a.velocity[i] = v;
+    a.position[i] += dt * v;
+    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
   }
 }
 
 void VelocityVerlet::second_half(Particles& p) const {
   const double half = 0.5 * dt_;
-  Vec3* const velocity = p.velocity.data();
-  Vec3* const omega = p.omega.data();
-  const Vec3* const force = p.force.data();
-  const Vec3* const torque = p.torque.data();
-  const double* const mass = p.mass.data();
-  const double* const inertia = p.inertia.data();
+  const IntegrationArrays a(p);
 #pragma GCC ivdep
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    velocity[i] += (half / mass[i]) * force[i];
-    omega[i] += (half / inertia[i]) * torque[i];
+  for (std::size_t i = 0; i < a.size; ++i) {
+    a.velocity[i] += (half / a.mass[i]) * a.force[i];
+    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
   }
 }
 

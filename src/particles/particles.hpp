@@ -43,4 +43,27 @@ struct Particles {
   double min_diameter() const;
 };
 
+// Raw pointers to the arrays the integrators update, for their per-sphere loops: through local
+// pointers (and `#pragma GCC ivdep`, the arrays being distinct) those loops vectorise, where with
+// the vectors themselves the compiler must assume that a store may change a vector's data pointer.
+struct IntegrationArrays {
+  explicit IntegrationArrays(Particles& p)
+      : position(p.position.data()),
+        velocity(p.velocity.data()),
+        omega(p.omega.data()),
+        force(p.force.data()),
+        torque(p.torque.data()),
+        mass(p.mass.data()),
+        inertia(p.inertia.data()),
+        size(p.size()) {}
+  Vec3* const position;
+  Vec3* const velocity;
+  Vec3* const omega;
+  const Vec3* const force;
+  const Vec3* const torque;
+  const double* const mass;
+  const double* const inertia;
+  const std::size_t size;
+};
+
 }  // namespace flowarrest
