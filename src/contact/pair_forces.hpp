@@ -10,17 +10,19 @@
 //   2. gather + evaluate: copy each touching pair's inputs into structure-of-arrays lanes, then
 //      run evaluate() over the lanes in a loop the compiler vectorises;
 //   3. scatter: add forces and torques to both spheres and store the springs back.
-// The batch fits in the first-level cache. Results equal a pair-by-pair loop's to round-off in the
-// order of the sums (measured against LAMMPS by the `lammps` tests).
+// The batch (some 130 KB) stays in the second-level cache. Results equal a pair-by-pair loop's to
+// round-off in the order of the sums (measured against LAMMPS by the `lammps` tests).
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "box/box.hpp"
 #include "contact/contact_history.hpp"
 #include "contact/hooke_history.hpp"
+#include "core/errors.hpp"
 #include "neighbor/pair_list.hpp"
 #include "particles/particles.hpp"
 
@@ -183,6 +185,11 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   }
   const auto shifts = image_shifts(box);
   const ContactHistory::ForceLoopView view = history.force_loop_view();
+  if (view.springs.size() != list.pairs() || list.owner.size() != list.pairs()) {
+    throw SimulationError("contact forces: " + std::to_string(view.springs.size()) +
+                          " springs and " + std::to_string(list.owner.size()) +
+                          " pair owners for " + std::to_string(list.pairs()) + " listed pairs");
+  }
   // Thread-local: the batch is too large for the stack of every caller, and reused across steps.
   thread_local detail::ContactBatch batch;
   detail::BatchSums batch_sums;

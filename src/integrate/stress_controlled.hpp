@@ -142,6 +142,11 @@ class StressControlledIntegrator {
   };
   Snapshot snapshot() const;
   void restore(const Snapshot& snapshot);
+  // Recomputes the kinetic tensor that the next first_half() uses from the current velocities:
+  // after restore(), since the stored one was computed under the spec of the run that wrote it
+  // (a checkpoint may start a run with, e.g., another rotational_kinetic_stress). For the same
+  // spec it gives the stored tensor bit for bit.
+  void refresh_kinetic_tensor(const Particles& p) { kinetic_tensor_ = kinetic_of(p); }
 
  private:
   Mat3 kinetic_of(const Particles& p) const;

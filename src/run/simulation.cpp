@@ -90,7 +90,10 @@ void Simulation::restore(Internals in) {
   last_sort_step_ = in.last_sort_step;
   sorted_once_ = in.sorted_once;
   flips_ = in.flips;
-  if (cell_integrator_) cell_integrator_->restore(*in.cell);
+  if (cell_integrator_) {
+    cell_integrator_->restore(*in.cell);
+    cell_integrator_->refresh_kinetic_tensor(state_.particles);
+  }
   ready_ = true;
 }
 

@@ -9,6 +9,7 @@
 
 #include "core/errors.hpp"
 #include "integrate/stress_controlled.hpp"
+#include "run/simulation.hpp"
 
 namespace flowarrest {
 namespace {
@@ -256,6 +257,47 @@ TEST(StressControlSpec, ValidationNamesTheField) {
   Mat3 lower = Mat3::Zero();
   lower(1, 0) = 1.0;
   EXPECT_THROW(cell.set_cell_velocity(lower), InputError);
+}
+
+// first_half() reuses the kinetic tensor of the last second_half(); one restored from a snapshot
+// written under another spec (a checkpoint as a new run's start) must be recomputed.
+TEST(StressControlledIntegrator, RestoredKineticTensorFollowsTheNewSpec) {
+  const double dt = 0.02;
+  const Box box = Box::cube(10.0);
+  Particles p = one_sphere(Vec3(1.0, 2.0, 3.0), Vec3(1e-2, -2e-2, 3e-2));
+  p.omega[0] = Vec3(0.5, -0.4, 0.3);
+  StressControlSpec with_spin = free_cell(1.0);
+  with_spin.rotational_kinetic_stress = true;
+  StressControlledIntegrator writer(with_spin, dt);
+  writer.setup(box, p, Mat3::Zero());
+
+  StressControlSpec without_spin = with_spin;
+  without_spin.rotational_kinetic_stress = false;
+  StressControlledIntegrator reader(without_spin, dt);
+  reader.setup(box, p, Mat3::Zero());
+  const Mat3 expected = reader.kinetic_tensor();  // translation only
+  reader.restore(writer.snapshot());
+  EXPECT_NE(reader.kinetic_tensor(), expected) << "the snapshot carries the spin's part";
+  reader.refresh_kinetic_tensor(p);
+  EXPECT_EQ(reader.kinetic_tensor(), expected);
+  const Mat3 m = p.mass[0] * p.velocity[0] * p.velocity[0].transpose();
+  EXPECT_NEAR((expected - m).norm(), 0.0, 1e-18);
+}
+
+TEST(StressControlledIntegrator, SimulationRestoreRecomputesTheKineticTensor) {
+  Particles p = one_sphere(Vec3(1.0, 2.0, 3.0), Vec3(1e-2, -2e-2, 3e-2));
+  p.omega[0] = Vec3(0.5, -0.4, 0.3);
+  SimulationSpec spec;
+  spec.stress_control = free_cell(1.0);
+  spec.stress_control->rotational_kinetic_stress = true;
+  Simulation writer(State{Box::cube(10.0), p, 0}, spec);
+  writer.run(3);
+  spec.stress_control->rotational_kinetic_stress = false;
+  Simulation reader(writer.state(), spec);
+  reader.restore(writer.internals());
+  const Particles& q = reader.state().particles;
+  const Mat3 translational = q.mass[0] * q.velocity[0] * q.velocity[0].transpose();
+  EXPECT_NEAR((reader.stress_control()->kinetic_tensor() - translational).norm(), 0.0, 1e-18);
 }
 
 }  // namespace

@@ -92,6 +92,9 @@ TEST(PairForces, BatchedLoopEqualsPairByPairLoopWhileContactsFormAndBreak) {
   std::vector<Vec3> reference_springs = history.slots();
   Particles reference = batched;
 
+  // Read through a const reference: the non-const slots() would reset the loop's flags, and the
+  // flags carried from one evaluation to the next are what this test must exercise.
+  const ContactHistory& springs = history;
   std::size_t formed = 0, broken = 0;
   std::vector<std::uint8_t> touched(list.pairs(), 0);
   for (int step = 0; step < 40; ++step) {
@@ -102,11 +105,11 @@ TEST(PairForces, BatchedLoopEqualsPairByPairLoopWhileContactsFormAndBreak) {
     ASSERT_EQ(a.contacts, b.contacts) << "step " << step;
     EXPECT_LT(relative_difference(batched.force, reference.force), 1e-12) << "step " << step;
     EXPECT_LT(relative_difference(batched.torque, reference.torque), 1e-12) << "step " << step;
-    EXPECT_LT(relative_difference(history.slots(), reference_springs), 1e-12) << "step " << step;
+    EXPECT_LT(relative_difference(springs.slots(), reference_springs), 1e-12) << "step " << step;
     EXPECT_LT((a.virial - b.virial).cwiseAbs().maxCoeff(), 1e-12 * b.virial.norm());
     EXPECT_NEAR(a.elastic_energy, b.elastic_energy, 1e-12 * b.elastic_energy);
     for (std::size_t s = 0; s < list.pairs(); ++s) {
-      const bool now = !history.slots()[s].isZero(0.0);
+      const bool now = !springs.slots()[s].isZero(0.0);
       formed += now && !touched[s];
       broken += !now && touched[s];
       touched[s] = now;
