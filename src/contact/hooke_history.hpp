@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "core/types.hpp"
+#include "particles/particles.hpp"
 
 namespace flowarrest {
 
@@ -27,6 +28,21 @@ struct ContactGeometry {
   Vec3 v_ij;  // v_i - v_j
   Vec3 omega_i, omega_j;
 };
+
+// The geometry of the listed pair (i, j) at separation r_ij (r_i - r_j at the listed image), from
+// the spheres' state as stored; `affine_flow` is added to the relative velocity (the cell's
+// L r_ij when contacts see the affine flow, else zero).
+inline ContactGeometry contact_geometry(const Particles& p, std::size_t i, std::size_t j,
+                                        const Vec3& r_ij, const Vec3& affine_flow = Vec3::Zero()) {
+  return ContactGeometry{r_ij,
+                         r_ij.squaredNorm(),
+                         p.radius[i],
+                         p.radius[j],
+                         p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                         p.velocity[i] - p.velocity[j] + affine_flow,
+                         p.omega[i],
+                         p.omega[j]};
+}
 
 struct ContactForce {
   Vec3 force_on_i;  // F_n + F_t; the force on j is its negative

@@ -95,15 +95,8 @@ void build_contact_network(ContactNetwork& out, const Model& model, const Box& b
       const Vec3 r_ij = ra - p.position[b] - shifts[list.image[s]];
       const double r_sq = r_ij.squaredNorm();
       if (!Model::touching(r_sq, p.radius[a], p.radius[b])) continue;
-      const ContactGeometry g{r_ij,
-                              r_sq,
-                              p.radius[a],
-                              p.radius[b],
-                              p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]),
-                              p.velocity[a] - p.velocity[b] +
-                                  (affine_gradient ? Vec3(*affine_gradient * r_ij) : Vec3::Zero()),
-                              p.omega[a],
-                              p.omega[b]};
+      const ContactGeometry g = contact_geometry(
+          p, a, b, r_ij, affine_gradient ? Vec3(*affine_gradient * r_ij) : Vec3::Zero());
       Vec3 xi = springs[s];  // a copy: measuring never advances or rescales the stored spring
       const ContactForce c = model.evaluate(g, xi, /*update_history=*/false, /*dt=*/0.0);
       out.add(static_cast<std::uint32_t>(a), b, r_ij, c.force_on_i);

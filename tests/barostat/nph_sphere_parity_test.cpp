@@ -132,18 +132,7 @@ SimulationSpec parity_spec(std::size_t n, double pressure = p_a,
 class NphSphereParity : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    try {
-      prepare();
-    } catch (const std::exception& e) {
-      setup_error_ = std::string("preparing the comparison failed: ") + e.what();
-    }
-    if (!setup_error_.empty()) {
-      for (auto* dir : {dilute_dir_.get(), dense_dir_.get()}) {
-        if (dir == nullptr) continue;
-        dir->keep();
-        setup_error_ += "\n(inputs and logs kept in " + dir->path().string() + ")";
-      }
-    }
+    lammps::prepare_suite(prepare, setup_error_, {&dilute_dir_, &dense_dir_});
   }
 
   static bool run_lammps(const std::string& lmp, const lammps::TempDir& dir, std::uint64_t steps,
@@ -158,12 +147,7 @@ class NphSphereParity : public ::testing::Test {
   }
 
   static void prepare() {
-    const std::string lmp = lammps::find_lmp();
-    if (lmp.empty()) {
-      setup_error_ =
-          "LAMMPS not found: put `lmp` on PATH (or set FLOWARREST_LMP); the lammps tests need it";
-      return;
-    }
+    const std::string lmp = lammps::require_lmp();
     // (b) the dilute gas.
     GasSpec gas;
     gas.n = 1000;

@@ -84,6 +84,30 @@ std::string find_lmp() {
   return {};
 }
 
+std::string require_lmp() {
+  const std::string lmp = find_lmp();
+  if (lmp.empty()) {
+    throw std::runtime_error(
+        "LAMMPS not found: put `lmp` on PATH (or set FLOWARREST_LMP); the lammps tests need it");
+  }
+  return lmp;
+}
+
+void prepare_suite(const std::function<void()>& prepare, std::string& error,
+                   std::initializer_list<const std::unique_ptr<TempDir>*> dirs) {
+  try {
+    prepare();
+  } catch (const std::exception& e) {
+    error = std::string("preparing the comparison failed: ") + e.what();
+  }
+  if (error.empty()) return;
+  for (const std::unique_ptr<TempDir>* dir : dirs) {
+    if (!*dir) continue;
+    (*dir)->keep();
+    error += "\n(inputs and logs kept in " + (*dir)->path().string() + ")";
+  }
+}
+
 TempDir::TempDir(const std::string& prefix) {
   std::string pattern = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();
   if (::mkdtemp(pattern.data()) == nullptr) {

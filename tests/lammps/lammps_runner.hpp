@@ -5,7 +5,10 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <initializer_list>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,6 +19,8 @@ namespace flowarrest::lammps {
 
 // The LAMMPS executable: $FLOWARREST_LMP if set, else `lmp` on PATH. Empty when none is found.
 std::string find_lmp();
+// find_lmp(), or a std::runtime_error that says how to provide LAMMPS.
+std::string require_lmp();
 
 // A fresh directory under the system's temporary directory, removed with its contents on
 // destruction unless keep() was called or FLOWARREST_KEEP_LAMMPS_DIRS is set in the environment
@@ -36,6 +41,12 @@ class TempDir {
   std::filesystem::path path_;
   bool keep_ = false;
 };
+
+// A suite's shared preparation (write the inputs, run LAMMPS and flowarrest once): runs
+// `prepare`, an exception becoming `error`; if there is then an error, keeps the directories of
+// `dirs` that exist, for their inputs and logs, and says where they are.
+void prepare_suite(const std::function<void()>& prepare, std::string& error,
+                   std::initializer_list<const std::unique_ptr<TempDir>*> dirs);
 
 struct LmpRun {
   int exit_code = -1;

@@ -163,25 +163,10 @@ Ours measure_ours(const Simulation& sim) {
 
 class FabricParity : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    try {
-      prepare();
-    } catch (const std::exception& e) {
-      setup_error_ = std::string("preparing the comparison failed: ") + e.what();
-    }
-    if (!setup_error_.empty() && dir_ != nullptr) {
-      dir_->keep();
-      setup_error_ += "\n(inputs and logs kept in " + dir_->path().string() + ")";
-    }
-  }
+  static void SetUpTestSuite() { lammps::prepare_suite(prepare, setup_error_, {&dir_}); }
 
   static void prepare() {
-    const std::string lmp = lammps::find_lmp();
-    if (lmp.empty()) {
-      setup_error_ =
-          "LAMMPS not found: put `lmp` on PATH (or set FLOWARREST_LMP); the lammps tests need it";
-      return;
-    }
+    const std::string lmp = lammps::require_lmp();
     dir_ = std::make_unique<lammps::TempDir>("flowarrest-fabric");
     const State packing = dense_tilted_packing();
     const std::string data = (*dir_ / "packing.data").string();

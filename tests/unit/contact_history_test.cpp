@@ -177,14 +177,7 @@ TEST(ContactHistory, ForcedRebuildKeepsEverySpring) {
         if (xi.isZero(0.0)) continue;
         const std::uint32_t j = list.partner[s];
         const Vec3 sep = p.position[i] - p.position[j] - shifts[list.image[s]];
-        const ContactGeometry g{sep,
-                                sep.squaredNorm(),
-                                p.radius[i],
-                                p.radius[j],
-                                p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-                                p.velocity[i] - p.velocity[j],
-                                p.omega[i],
-                                p.omega[j]};
+        const ContactGeometry g = contact_geometry(p, i, j, sep);
         const Vec3 before_model = xi;
         sim.spec().contact.evaluate(g, xi, /*update_history=*/false, sim.spec().dt);
         const bool cap = xi != before_model;

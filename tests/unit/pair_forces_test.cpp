@@ -31,14 +31,7 @@ ContactSums reference_forces(const HookeHistory& model, const Box& box, Particle
         xi[s].setZero();
         continue;
       }
-      const ContactGeometry g{r_ij,
-                              r_ij.squaredNorm(),
-                              p.radius[i],
-                              p.radius[j],
-                              p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-                              p.velocity[i] - p.velocity[j],
-                              p.omega[i],
-                              p.omega[j]};
+      const ContactGeometry g = contact_geometry(p, i, j, r_ij);
       const ContactForce c = model.evaluate(g, xi[s], update, dt);
       p.force[i] += c.force_on_i;
       p.force[j] -= c.force_on_i;
