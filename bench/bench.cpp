@@ -30,6 +30,7 @@ struct Options {
   double mu_s = 1.0;
   double dt = 0.02;
   double skin = 0.3;
+  double candidate_gap = flowarrest::NeighborList::default_candidate_gap;
   // Run the cell under stress control (fix nph/sphere semantics) instead of fixed: the applied
   // pressure is the state's own contact pressure, with a shear stress of 0.3 times it, so the
   // packing stays dense and the timing compares like with like.
@@ -46,6 +47,7 @@ void bench(const Options& o) {
   spec.contact.mu_s = o.mu_s;
   spec.dt = o.dt;
   spec.skin = o.skin;
+  spec.candidate_gap = o.candidate_gap;
   if (o.stress_control) {
     Simulation probe(State{file.box, file.particles, 0}, spec);
     probe.setup();
@@ -57,6 +59,7 @@ void bench(const Options& o) {
   Simulation sim(State{file.box, std::move(file.particles), 0}, spec);
   sim.setup();
   const std::uint64_t builds_at_setup = sim.neighbors().builds();
+  const std::uint64_t choices_at_setup = sim.neighbors().candidate_choices();
 
   const auto start = std::chrono::steady_clock::now();
   sim.run(o.steps);
@@ -69,12 +72,13 @@ void bench(const Options& o) {
   // One line, key=value, parsed by run_benchmark.sh.
   fmt::print(
       "flowarrest_bench cell={} n={} steps={} phi={:.6f} contacts={} listed_pairs={} "
-      "seconds={:.6f} "
+      "candidate_pairs={} candidate_choices={} seconds={:.6f} "
       "ns_per_particle_step={:.3f} neighbor_ns={:.3f} force_ns={:.3f} integrate_ns={:.3f} "
       "other_ns={:.3f} neighbor_builds={} ke_per_particle={:.6e}\n",
       o.stress_control ? "stress-controlled" : "fixed", n, o.steps, phi,
-      sim.contact_sums().contacts, sim.neighbors().pairs().pairs(), seconds, seconds * to_ns,
-      t.seconds(Phase::neighbor) * to_ns, t.seconds(Phase::force) * to_ns,
+      sim.contact_sums().contacts, sim.neighbors().pairs().pairs(),
+      sim.neighbors().candidates().size(), sim.neighbors().candidate_choices() - choices_at_setup,
+      seconds, seconds * to_ns, t.seconds(Phase::neighbor) * to_ns, t.seconds(Phase::force) * to_ns,
       t.seconds(Phase::integrate) * to_ns, other * to_ns,
       sim.neighbors().builds() - builds_at_setup,
       translational_kinetic_energy(sim.state().particles) / static_cast<double>(n));
@@ -92,6 +96,9 @@ int main(int argc, char** argv) {
   app.add_option("--mu-s", o.mu_s, "sliding friction coefficient")->check(CLI::NonNegativeNumber);
   app.add_option("--dt", o.dt, "time step, tau0")->check(CLI::PositiveNumber);
   app.add_option("--skin", o.skin, "neighbour-list skin, d")->check(CLI::PositiveNumber);
+  app.add_option("--candidate-gap", o.candidate_gap,
+                 "gap within which listed pairs are tested for contact at every step, d")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--stress-control", o.stress_control,
                "stress-controlled cell (applied pressure = the state's, tau/p = 0.3)");
   try {

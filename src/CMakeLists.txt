@@ -4,6 +4,7 @@ add_library(flowarrest_engine
   particles/initial_state.cpp
   particles/spatial_sort.cpp
   neighbor/neighbor_list.cpp
+  neighbor/candidate_pairs.cpp
   contact/contact_history.cpp
   integrate/velocity_verlet.cpp
   integrate/stress_controlled.cpp

@@ -61,6 +61,19 @@ ContactHistory::ForceLoopView ContactHistory::force_loop_view() {
   return ForceLoopView{xi_, may_be_nonzero_};
 }
 
+void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
+  const ForceLoopView view = force_loop_view();
+  std::size_t next = 0;  // candidates are in slot order
+  for (std::size_t s = 0; s < xi_.size(); ++s) {
+    if (next < candidates.size() && candidates.slot[next] == s) {
+      ++next;
+    } else if (view.may_be_nonzero[s]) {
+      view.springs[s].setZero();
+      view.may_be_nonzero[s] = 0;
+    }
+  }
+}
+
 std::size_t ContactHistory::nonzero() const {
   return static_cast<std::size_t>(
       std::count_if(xi_.begin(), xi_.end(), [](const Vec3& v) { return !is_zero(v); }));

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "neighbor/candidate_pairs.hpp"
 #include "neighbor/pair_list.hpp"
 
 namespace flowarrest {
@@ -41,6 +42,11 @@ class ContactHistory {
   // were not in contact (their history is already zero).
   void carry_over(const PairList& old_list, const PairList& new_list,
                   const std::vector<std::uint32_t>& new_index_of_old = {});
+
+  // Erases the springs of the pairs that are not candidates (after a new choice of them): the
+  // force loop tests only candidates, so it would not see these pairs separate. They are apart
+  // (by at least the candidate gap), so erasing is what the force loop would have done.
+  void erase_non_candidates(const CandidatePairs& candidates);
 
   std::size_t nonzero() const;
 

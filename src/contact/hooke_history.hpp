@@ -102,7 +102,7 @@ struct HookeHistory {
     const Vec3 f_t = scale * f_trial;
     // A capped spring is reset so that -kt xi - m_eff gamma_t w equals the capped force. (Nested
     // selects of single conditions: a loop over contacts vectorises only so.)
-    const Vec3 damping_part = g.m_eff * gamma_t * w / kt;
+    const Vec3 damping_part = (g.m_eff * (gamma_t / kt)) * w;
     const Vec3 capped = scale * (xi + damping_part) - damping_part;
     xi = Vec3(sliding ? (has_spring ? capped.x() : xi.x()) : xi.x(),
               sliding ? (has_spring ? capped.y() : xi.y()) : xi.y(),

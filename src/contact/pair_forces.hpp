@@ -2,11 +2,12 @@
 // evaluate() is inlined into the hot loop. Accumulates forces, torques and the contact virial.
 //
 // Why batches: evaluate() is some 150 floating-point operations with a square root and divisions;
-// written pair by pair it runs one pair at a time. The loop therefore takes the listed pairs in
-// chunks of ContactBatch::capacity and works on each in three stages:
-//   1. select: distance test of every pair of the chunk, appending the touching ones to the batch
-//      without branching (the test is unpredictable in a dense packing), in one flat loop over
-//      the pairs (a loop per row would mispredict at every row's end);
+// written pair by pair it runs one pair at a time. The loop therefore takes the touching pairs in
+// batches of ContactBatch::capacity and works on each in three stages:
+//   1. select: distance test of the contact candidates (neighbor/candidate_pairs.hpp), appending
+//      the touching ones to the batch without branching (the test is unpredictable in a dense
+//      packing), in one flat loop over the pairs (a loop per row would mispredict at every row's
+//      end);
 //   2. gather + evaluate: copy each touching pair's inputs into structure-of-arrays lanes, then
 //      run evaluate() over the lanes in a loop the compiler vectorises;
 //   3. scatter: add forces and torques to both spheres and store the springs back.
@@ -23,6 +24,7 @@
 #include "contact/contact_history.hpp"
 #include "contact/hooke_history.hpp"
 #include "core/errors.hpp"
+#include "neighbor/candidate_pairs.hpp"
 #include "neighbor/pair_list.hpp"
 #include "particles/particles.hpp"
 
@@ -38,7 +40,7 @@ namespace detail {
 
 // Structure-of-arrays lanes of one batch of touching pairs.
 struct ContactBatch {
-  static constexpr std::size_t capacity = 512;  // listed pairs per chunk
+  static constexpr std::size_t capacity = 512;  // touching pairs per batch
   // Each array is padded by a cache line: arrays exactly 4 KiB apart would all map to the same
   // first-level cache sets, and a lane's loads would evict each other.
   static constexpr std::size_t stride = capacity + 8;
@@ -68,10 +70,11 @@ struct BatchSums {
   double elastic_energy = 0;
 };
 
-// Stage 1 for the listed pairs [start, end): fills the batch's lanes with the touching pairs and
-// erases the springs of the pairs that have just separated.
+// Stage 1 for the candidates [start, end): appends the touching pairs to the batch's lanes and
+// erases the springs of the pairs that have just separated. The caller keeps end - start within
+// the batch's free lanes.
 template <class Model>
-void select_touching(const Particles& p, const PairList& list,
+void select_touching(const Particles& p, const CandidatePairs& candidates,
                      const std::array<Vec3, image_codes>& shifts, std::size_t start,
                      std::size_t end, const ContactHistory::ForceLoopView& history,
                      ContactBatch& b) {
@@ -79,20 +82,21 @@ void select_touching(const Particles& p, const PairList& list,
   // reload every vector's data pointer at each pair.
   const Vec3* const position = p.position.data();
   const double* const radius = p.radius.data();
-  const std::uint32_t* const owner = list.owner.data();
-  const std::uint32_t* const partner = list.partner.data();
-  const std::uint8_t* const image = list.image.data();
+  const std::uint32_t* const owner = candidates.owner.data();
+  const std::uint32_t* const partner = candidates.partner.data();
+  const std::uint32_t* const slot = candidates.slot.data();
+  const std::uint8_t* const image = candidates.image.data();
   std::uint8_t* const was_touching = history.may_be_nonzero.data();
-  std::size_t k = 0, apart = 0;
-  for (std::size_t s = start; s < end; ++s) {
-    const std::uint32_t i = owner[s], j = partner[s];
-    const Vec3 r_ij = position[i] - position[j] - shifts[image[s]];
+  std::size_t k = b.size, apart = 0;
+  for (std::size_t c = start; c < end; ++c) {
+    const std::uint32_t i = owner[c], j = partner[c], s = slot[c];
+    const Vec3 r_ij = position[i] - position[j] - shifts[image[c]];
     const double r_sq = r_ij.squaredNorm();
     const bool touching = Model::touching(r_sq, radius[i], radius[j]);
     // Written unconditionally; the lane is kept only if the pair touches.
-    b.i[k] = i, b.j[k] = j, b.slot[k] = static_cast<std::uint32_t>(s);
+    b.i[k] = i, b.j[k] = j, b.slot[k] = s;
     b.rx[k] = r_ij.x(), b.ry[k] = r_ij.y(), b.rz[k] = r_ij.z(), b.r_sq[k] = r_sq;
-    b.apart[apart] = static_cast<std::uint32_t>(s);
+    b.apart[apart] = s;
     k += touching;
     apart += was_touching[s] > touching;  // touched at the last evaluation, apart now
     was_touching[s] = touching;
@@ -171,13 +175,19 @@ inline void scatter_batch(const ContactBatch& b, Particles& p, std::vector<Vec3>
 
 }  // namespace detail
 
-// Sets particles.force and particles.torque to the contact forces of all touching listed pairs.
-// The history of a listed pair that does not touch is erased (LAMMPS semantics). A non-null
-// affine_gradient (the cell's L) adds the affine flow L r_ij to each contact's relative velocity.
+// Sets particles.force and particles.torque to the contact forces of all touching pairs, testing
+// the candidates of the list (all touching pairs must be among them). The history of a candidate
+// that does not touch is erased (LAMMPS semantics). A non-null affine_gradient (the cell's L)
+// adds the affine flow L r_ij to each contact's relative velocity.
+//
+// Each batch holds exactly ContactBatch::capacity touching pairs (the last one the rest): the
+// sums of a batch are grouped by lanes, so fixing the batches by the touching pairs alone makes
+// every sum independent of which candidates were tested.
 template <class Model>
 ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p,
-                                const PairList& list, ContactHistory& history, bool update_history,
-                                double dt, const Mat3* affine_gradient = nullptr) {
+                                const PairList& list, const CandidatePairs& candidates,
+                                ContactHistory& history, bool update_history, double dt,
+                                const Mat3* affine_gradient = nullptr) {
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     p.force[i].setZero();
@@ -185,18 +195,27 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   }
   const auto shifts = image_shifts(box);
   const ContactHistory::ForceLoopView view = history.force_loop_view();
-  if (view.springs.size() != list.pairs() || list.owner.size() != list.pairs()) {
+  if (view.springs.size() != list.pairs() ||
+      (candidates.size() > 0 && candidates.slot.back() >= list.pairs())) {
     throw SimulationError("contact forces: " + std::to_string(view.springs.size()) +
-                          " springs and " + std::to_string(list.owner.size()) +
-                          " pair owners for " + std::to_string(list.pairs()) + " listed pairs");
+                          " springs and " + std::to_string(candidates.size()) + " candidates for " +
+                          std::to_string(list.pairs()) + " listed pairs");
   }
   // Thread-local: the batch is too large for the stack of every caller, and reused across steps.
   thread_local detail::ContactBatch batch;
+  constexpr std::size_t capacity = detail::ContactBatch::capacity;
   detail::BatchSums batch_sums;
   std::size_t contacts = 0;
-  for (std::size_t start = 0; start < list.pairs(); start += detail::ContactBatch::capacity) {
-    const std::size_t end = std::min(list.pairs(), start + detail::ContactBatch::capacity);
-    detail::select_touching<Model>(p, list, shifts, start, end, view, batch);
+  std::size_t next = 0;
+  while (next < candidates.size()) {
+    batch.size = 0;
+    // Each candidate adds at most one lane, so taking as many as there are free lanes never
+    // overflows; repeat until the batch is full.
+    while (batch.size < capacity && next < candidates.size()) {
+      const std::size_t end = std::min(candidates.size(), next + (capacity - batch.size));
+      detail::select_touching<Model>(p, candidates, shifts, next, end, view, batch);
+      next = end;
+    }
     if (update_history) {
       detail::evaluate_batch<true>(model, batch, p, view.springs, dt, affine_gradient, batch_sums);
     } else {
@@ -211,6 +230,15 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   sums.elastic_energy = batch_sums.elastic_energy;
   sums.contacts = contacts;
   return sums;
+}
+
+// The same, testing every listed pair.
+template <class Model>
+ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p,
+                                const PairList& list, ContactHistory& history, bool update_history,
+                                double dt, const Mat3* affine_gradient = nullptr) {
+  return compute_pair_forces(model, box, p, list, all_listed_pairs(list), history, update_history,
+                             dt, affine_gradient);
 }
 
 }  // namespace flowarrest

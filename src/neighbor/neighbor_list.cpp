@@ -9,9 +9,14 @@
 
 namespace flowarrest {
 
-NeighborList::NeighborList(double skin) : skin_(skin) {
+NeighborList::NeighborList(double skin, double candidate_gap)
+    : skin_(skin), candidate_gap_(std::min(candidate_gap, skin)) {
   if (!(skin >= 0.0) || !std::isfinite(skin)) {
     throw InputError("skin", std::to_string(skin), "must be non-negative and finite");
+  }
+  if (!(candidate_gap >= 0.0) || !std::isfinite(candidate_gap)) {
+    throw InputError("candidate gap", std::to_string(candidate_gap),
+                     "must be non-negative and finite");
   }
 }
 
@@ -44,6 +49,18 @@ void NeighborList::build(const Box& box, Particles& particles) {
   }
   list_.index_owners();
   ++builds_;
+  choose_candidates(box, particles);
+}
+
+void NeighborList::choose_candidates(const Box& box, const Particles& particles) {
+  flowarrest::choose_candidates(box, particles, list_, candidate_gap_, candidates_);
+  const std::size_t n = particles.size();
+  chosen_positions_.resize(n);
+  const Mat3& h_inv = box.h_inv();
+  const Vec3& o = box.origin();
+  for (std::size_t i = 0; i < n; ++i) chosen_positions_[i] = h_inv * (particles.position[i] - o);
+  chosen_h_inv_ = h_inv;
+  ++candidate_choices_;
 }
 
 void NeighborList::build_binned(const Box& box, const Particles& particles, const IVec3& bins) {
@@ -132,22 +149,51 @@ void NeighborList::build_all_pairs(const Box& box, const Particles& particles) {
   }
 }
 
-bool NeighborList::needs_rebuild(const Box& box, const Particles& particles) const {
-  if (builds_ == 0 || built_positions_.size() != particles.size()) return true;
-  const double deformation = (box.h() * built_h_inv_ - Mat3::Identity()).norm();
-  double max_sq = 0.0;
-  for (std::size_t i = 0; i < particles.size(); ++i) {
-    max_sq = std::max(max_sq,
-                      (particles.position[i] - box.cartesian(built_positions_[i])).squaredNorm());
+NeighborList::Staleness NeighborList::staleness(const Box& box, const Particles& particles) const {
+  const std::size_t n = particles.size();
+  if (builds_ == 0 || built_positions_.size() != n || chosen_positions_.size() != n) {
+    return Staleness{true, true};
   }
-  return 2.0 * std::sqrt(max_sq) + deformation * (max_contact_ + skin_) >= skin_;
+  const Mat3& h = box.h();
+  const double list_deformation = (h * built_h_inv_ - Mat3::Identity()).norm();
+  const double candidate_deformation = (h * chosen_h_inv_ - Mat3::Identity()).norm();
+  // One pass for both, over raw coordinates so that it vectorises: H is upper triangular
+  // (box/box.hpp), and u_i = r_i - (o + H s_i) with s_i the fractional position at the build
+  // or choice.
+  const double* const r = particles.position.data()->data();
+  const double* const built = built_positions_.data()->data();
+  const double* const chosen = chosen_positions_.data()->data();
+  const Vec3& o = box.origin();
+  const double h00 = h(0, 0), h01 = h(0, 1), h02 = h(0, 2), h11 = h(1, 1), h12 = h(1, 2),
+               h22 = h(2, 2);
+  double list_sq = 0.0, candidate_sq = 0.0;
+#pragma omp simd reduction(max : list_sq, candidate_sq)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = r[3 * i] - o.x(), y = r[3 * i + 1] - o.y(), z = r[3 * i + 2] - o.z();
+    const double* const b = built + 3 * i;
+    const double bx = x - (h00 * b[0] + h01 * b[1] + h02 * b[2]);
+    const double by = y - (h11 * b[1] + h12 * b[2]);
+    const double bz = z - h22 * b[2];
+    list_sq = std::max(list_sq, bx * bx + by * by + bz * bz);
+    const double* const c = chosen + 3 * i;
+    const double cx = x - (h00 * c[0] + h01 * c[1] + h02 * c[2]);
+    const double cy = y - (h11 * c[1] + h12 * c[2]);
+    const double cz = z - h22 * c[2];
+    candidate_sq = std::max(candidate_sq, cx * cx + cy * cy + cz * cz);
+  }
+  Staleness s;
+  s.list = 2.0 * std::sqrt(list_sq) + list_deformation * (max_contact_ + skin_) >= skin_;
+  s.candidates =
+      2.0 * std::sqrt(candidate_sq) + candidate_deformation * (max_contact_ + candidate_gap_) >=
+      candidate_gap_;
+  return s;
 }
 
 NeighborList::Snapshot NeighborList::snapshot() const {
   return Snapshot{list_, built_positions_, built_h_inv_, max_contact_, builds_};
 }
 
-void NeighborList::restore(Snapshot snapshot) {
+void NeighborList::restore(Snapshot snapshot, const Box& box, const Particles& particles) {
   const PairList& l = snapshot.list;
   const std::size_t rows = l.rows();
   const bool consistent =
@@ -170,6 +216,7 @@ void NeighborList::restore(Snapshot snapshot) {
   built_h_inv_ = snapshot.built_h_inv;
   max_contact_ = snapshot.max_contact;
   builds_ = snapshot.builds;
+  choose_candidates(box, particles);
 }
 
 }  // namespace flowarrest

@@ -35,6 +35,7 @@ SimulationSpec simulation_spec(const RunConfig& c, std::size_t n) {
   spec.affine_contact_velocity = c.contact.affine_velocity;
   spec.dt = c.integration.dt;
   spec.skin = c.integration.skin;
+  spec.candidate_gap = c.integration.candidate_gap;
   spec.sort_interval = c.integration.sort_interval;
   StressControlSpec cell;
   cell.applied_stress = c.applied_stress();

@@ -11,7 +11,10 @@
 namespace flowarrest {
 
 Simulation::Simulation(State state, const SimulationSpec& spec)
-    : state_(std::move(state)), spec_(spec), neighbors_(spec.skin), integrator_(spec.dt) {
+    : state_(std::move(state)),
+      spec_(spec),
+      neighbors_(spec.skin, spec.candidate_gap),
+      integrator_(spec.dt) {
   if (spec_.stress_control) cell_integrator_.emplace(*spec_.stress_control, spec_.dt);
 }
 
@@ -84,8 +87,9 @@ void Simulation::restore(Internals in) {
                      cell_integrator_ ? "the stress-controlled cell needs its state"
                                       : "the cell is fixed in this simulation");
   }
-  neighbors_.restore(std::move(in.neighbors));
+  neighbors_.restore(std::move(in.neighbors), state_.box, state_.particles);
   history_.slots() = std::move(in.springs);
+  history_.erase_non_candidates(neighbors_.candidates());
   sums_ = in.sums;
   last_sort_step_ = in.last_sort_step;
   sorted_once_ = in.sorted_once;
@@ -108,9 +112,13 @@ void Simulation::deform(const Mat3& deformation) {
 }
 
 void Simulation::update_neighbors() {
-  if (neighbors_.needs_rebuild(state_.box, state_.particles)) {
+  const NeighborList::Staleness stale = neighbors_.staleness(state_.box, state_.particles);
+  if (stale.list) {
     flip_cell();
     rebuild_neighbors();
+  } else if (stale.candidates) {
+    neighbors_.choose_candidates(state_.box, state_.particles);
+    history_.erase_non_candidates(neighbors_.candidates());
   }
 }
 
@@ -141,11 +149,13 @@ void Simulation::rebuild_neighbors() {
   }
   neighbors_.build(state_.box, state_.particles);
   history_.carry_over(neighbors_.previous_pairs(), neighbors_.pairs(), new_index_of_old);
+  history_.erase_non_candidates(neighbors_.candidates());
 }
 
 void Simulation::compute_forces(bool update_history) {
   sums_ = compute_pair_forces(spec_.contact, state_.box, state_.particles, neighbors_.pairs(),
-                              history_, update_history, spec_.dt, contact_velocity_gradient());
+                              neighbors_.candidates(), history_, update_history, spec_.dt,
+                              contact_velocity_gradient());
 }
 
 }  // namespace flowarrest

@@ -27,6 +27,9 @@ struct SimulationSpec {
   HookeHistory contact;
   double dt = 0.02;
   double skin = 0.3;
+  // The force loop tests the listed pairs closer than this gap, chosen again as displacements
+  // require (neighbor/neighbor_list.hpp). A speed setting only: results do not depend on it.
+  double candidate_gap = NeighborList::default_candidate_gap;
   // Particles are reordered in memory to follow space at the first neighbour-list build after
   // this many steps since the last reordering (0: never). Ids, and so all results up to
   // round-off in the order of force sums, are unaffected.

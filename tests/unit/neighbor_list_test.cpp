@@ -203,6 +203,8 @@ TEST(NeighborList, CellThinnerThanTwiceTheCutoffThrows) {
                SimulationError);
   EXPECT_NO_THROW(list.build(Box::cube(2.7), p));
   EXPECT_THROW(NeighborList(-0.1), InputError);
+  EXPECT_THROW(NeighborList(0.3, -0.01), InputError);
+  EXPECT_EQ(NeighborList(0.3, 0.5).candidate_gap(), 0.3) << "a gap beyond the skin is the skin";
 }
 
 TEST(NeighborList, NeedsRebuildAfterHalfSkinDisplacementOrDeformation) {
@@ -221,6 +223,20 @@ TEST(NeighborList, NeedsRebuildAfterHalfSkinDisplacementOrDeformation) {
   EXPECT_TRUE(list.needs_rebuild(box, p)) << "moved by more than skin/2";
   p.position[17] = home + 0.45 * skin * direction;
   EXPECT_FALSE(list.needs_rebuild(box, p)) << "moved by less than skin/2";
+
+  // The candidates go stale at half their own gap, the list does not.
+  const double gap = list.candidate_gap();
+  ASSERT_LT(gap, 0.4 * skin);
+  p.position[17] = home + 0.51 * gap * direction;
+  EXPECT_TRUE(list.staleness(box, p).candidates) << "moved by more than gap/2";
+  EXPECT_FALSE(list.staleness(box, p).list);
+  list.choose_candidates(box, p);
+  EXPECT_FALSE(list.staleness(box, p).candidates) << "chosen again where it is";
+  p.position[17] = home - 0.45 * gap * direction;
+  EXPECT_TRUE(list.staleness(box, p).candidates) << "0.96 gap from the choice";
+  list.choose_candidates(box, p);
+  p.position[17] = home;
+  EXPECT_FALSE(list.staleness(box, p).candidates) << "0.45 gap from the choice";
   p.position[17] = home;
 
   // Moving every sphere by the same lattice-preserving affine map is a deformation.
@@ -249,20 +265,21 @@ TEST(NeighborList, NeedsRebuildAfterHalfSkinDisplacementOrDeformation) {
 }
 
 // Small random upper-triangular deformations with the spheres carried along, and random
-// non-affine steps, for many steps; the list is rebuilt when it says so, as the engine does.
-// At every step each pair in contact (by brute force over images) must be listed with the image
-// of the contact.
-TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
+// non-affine steps, for many steps; the list is rebuilt, or the candidates chosen again, when
+// the list says so, as the engine does. At every step each pair in contact (by brute force over
+// images) must be listed, and be a candidate, with the image of the contact.
+TEST(NeighborList, ListAndCandidatesHoldEveryContactWhileSpheresMoveAndCellDeforms) {
   Random random(25);
-  const double skin = 0.3;
+  const double skin = 0.3, gap = 0.05;
   const Box start = Box::from_lammps(Vec3(0.5, -1.0, 2.0), Vec3(6.0, 6.5, 6.2), 1.0, -0.8, 0.6);
   Box box = start;
   Particles p = random_spheres(random, box, 130);
-  NeighborList list(skin);
+  NeighborList list(skin, gap);
   list.build(box, p);
 
-  // Row-ordered lookup of the current list: (i, j) -> listed separations' image codes.
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint8_t>> listed;
+  // Lookups of the current list and candidates: (i, j) -> their separations' image codes.
+  using PairImages = std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint8_t>>;
+  PairImages listed, candidates;
   auto index_list = [&] {
     listed.clear();
     const PairList& l = list.pairs();
@@ -270,7 +287,20 @@ TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
       for (std::uint32_t s = l.row_start[i]; s < l.row_start[i + 1]; ++s)
         listed[{i, l.partner[s]}].push_back(l.image[s]);
   };
+  auto index_candidates = [&] {
+    candidates.clear();
+    const CandidatePairs& c = list.candidates();
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      // A candidate is the listed pair of its slot.
+      ASSERT_EQ(c.owner[k], list.pairs().owner[c.slot[k]]);
+      ASSERT_EQ(c.partner[k], list.pairs().partner[c.slot[k]]);
+      ASSERT_EQ(c.image[k], list.pairs().image[c.slot[k]]);
+      ASSERT_TRUE(k == 0 || c.slot[k] > c.slot[k - 1]) << "candidates in slot order";
+      candidates[{c.owner[k], c.partner[k]}].push_back(c.image[k]);
+    }
+  };
   index_list();
+  index_candidates();
   // Contacts at the last build, to count contacts that formed since (which the skin must cover).
   std::map<std::pair<std::uint32_t, std::uint32_t>, bool> touching_at_build;
   auto contacts_now = [&] {
@@ -299,6 +329,7 @@ TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
   Vec3 shear_rate(6e-3, -5e-3, 4e-3);   // xy, xz, yz per step
   std::vector<Vec3> drift(p.size(), Vec3::Zero());
   std::size_t builds_by_deformation = 0, new_contacts = 0, checked = 0;
+  std::size_t choices_between_builds = 0;
   constexpr int phase_steps = 250;
   for (int step = 0; step < 3 * phase_steps; ++step) {
     const int phase = step / phase_steps;  // 0: deformation only, 1: motion only, 2: both
@@ -339,11 +370,17 @@ TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
     ASSERT_LE(std::abs(box.xz()), tilt_limit * box.lx());
     ASSERT_LE(std::abs(box.yz()), tilt_limit * box.ly());
 
-    if (list.needs_rebuild(box, p)) {
+    const NeighborList::Staleness stale = list.staleness(box, p);
+    if (stale.list) {
       list.build(box, p);
       index_list();
+      index_candidates();
       remember_contacts();
       builds_by_deformation += (phase == 0);
+    } else if (stale.candidates) {
+      list.choose_candidates(box, p);
+      index_candidates();
+      ++choices_between_builds;
     }
     // Between builds the spheres stay near the cell, so the images in [-1, 1]^3 of the brute
     // force include every contact.
@@ -352,19 +389,24 @@ TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
       ASSERT_TRUE((s.array() > -0.25).all() && (s.array() < 1.25).all());
     }
     const auto shifts = image_shifts(box);
+    auto has_image = [&](const PairImages& pairs, const std::pair<std::uint32_t, std::uint32_t>& ij,
+                         const Vec3& sep) {
+      const auto found = pairs.find(ij);
+      if (found == pairs.end()) return false;
+      for (std::uint8_t code : found->second) {
+        const Vec3 listed_sep = p.position[ij.first] - p.position[ij.second] - shifts[code];
+        if ((listed_sep - sep).norm() < 1e-12) return true;
+      }
+      return false;
+    };
     for (const auto& [ij, sep] : contacts_now()) {
       ++checked;
       new_contacts += !touching_at_build.count(ij);
-      const auto found = listed.find(ij);
-      ASSERT_NE(found, listed.end())
-          << "step " << step << ": contact " << ij.first << "-" << ij.second << " not listed";
-      bool right_image = false;
-      for (std::uint8_t code : found->second) {
-        const Vec3 listed_sep = p.position[ij.first] - p.position[ij.second] - shifts[code];
-        right_image = right_image || (listed_sep - sep).norm() < 1e-12;
-      }
-      ASSERT_TRUE(right_image) << "step " << step << ": contact " << ij.first << "-" << ij.second
-                               << " listed with another image";
+      ASSERT_TRUE(has_image(listed, ij, sep)) << "step " << step << ": contact " << ij.first << "-"
+                                              << ij.second << " not listed with its image";
+      ASSERT_TRUE(has_image(candidates, ij, sep))
+          << "step " << step << ": contact " << ij.first << "-" << ij.second
+          << " not a candidate with its image";
     }
   }
   // The check saw many contacts, many of them formed after the build that listed them, and the
@@ -373,6 +415,9 @@ TEST(NeighborList, ListHoldsEveryContactWhileSpheresMoveAndCellDeforms) {
   EXPECT_GT(new_contacts, 2000u);
   EXPECT_GE(builds_by_deformation, 4u);
   EXPECT_GT(list.builds(), 20u);
+  // The candidates were chosen again between builds, by their own (smaller) gap.
+  EXPECT_GT(choices_between_builds, list.builds());
+  EXPECT_LT(list.candidates().size(), list.pairs().pairs());
 }
 
 }  // namespace

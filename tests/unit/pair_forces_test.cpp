@@ -119,6 +119,58 @@ TEST(PairForces, BatchedLoopEqualsPairByPairLoopWhileContactsFormAndBreak) {
   EXPECT_GT(broken, 100u) << "contacts must break for the erasure to be tested";
 }
 
+// Testing only the candidates must give the forces of testing every listed pair, bitwise, also
+// when touching pairs jump out of the candidates in one step (their springs are then erased by
+// ContactHistory::erase_non_candidates, as the force loop would have).
+TEST(PairForces, CandidatesGiveTheForcesOfAllListedPairsBitwise) {
+  test::Random random(13);
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(9.0, 10.0, 11.0), 3.5, -2.0, 4.0);
+  Particles candidate_copy = random_packing(box, 1300, random);
+  const double gap = 0.02;
+  NeighborList neighbors(0.3, gap);
+  neighbors.build(box, candidate_copy);
+  const PairList& list = neighbors.pairs();
+  const CandidatePairs all = all_listed_pairs(list);
+  HookeHistory model;
+  model.mu_s = 0.3;
+  ContactHistory candidate_history, all_history;
+  candidate_history.slots().assign(list.pairs(), Vec3::Zero());
+  all_history.slots().assign(list.pairs(), Vec3::Zero());
+  Particles all_copy = candidate_copy;
+  const std::vector<Vec3> home = candidate_copy.position;
+  const ContactHistory& springs = candidate_history;
+  std::size_t choices = 0, jumped_out = 0;
+  for (int step = 0; step < 30; ++step) {
+    const ContactSums a = compute_pair_forces(
+        model, box, candidate_copy, list, neighbors.candidates(), candidate_history, true, 0.02);
+    const ContactSums b =
+        compute_pair_forces(model, box, all_copy, list, all, all_history, true, 0.02);
+    ASSERT_EQ(a.contacts, b.contacts) << "step " << step;
+    ASSERT_EQ(candidate_copy.force, all_copy.force) << "step " << step;
+    ASSERT_EQ(candidate_copy.torque, all_copy.torque) << "step " << step;
+    ASSERT_EQ(springs.slots(), all_history.slots()) << "step " << step;
+    ASSERT_EQ(a.virial, b.virial) << "step " << step;
+    ASSERT_EQ(a.elastic_energy, b.elastic_energy) << "step " << step;
+    // Each sphere jumps to a random point within 0.015 (per coordinate) of its home: up to 2.6
+    // gaps per step, so pairs leave the candidates while touching, while the list (skin 0.3)
+    // stays valid.
+    for (std::size_t i = 0; i < candidate_copy.size(); ++i) {
+      candidate_copy.position[i] = home[i] + random.vector(-0.015, 0.015);
+      all_copy.position[i] = candidate_copy.position[i];
+    }
+    ASSERT_FALSE(neighbors.staleness(box, candidate_copy).list);
+    if (neighbors.staleness(box, candidate_copy).candidates) {
+      const std::size_t before = springs.nonzero();
+      neighbors.choose_candidates(box, candidate_copy);
+      candidate_history.erase_non_candidates(neighbors.candidates());
+      jumped_out += before - springs.nonzero();
+      ++choices;
+    }
+  }
+  EXPECT_GT(choices, 10u);
+  EXPECT_GT(jumped_out, 20u) << "touching pairs must leave the candidates for the erasure to count";
+}
+
 TEST(PairForces, SpringWrittenFromOutsideIsErasedWhenItsPairIsApart) {
   test::Random random(11);
   const Box box = Box::cube(10.0);

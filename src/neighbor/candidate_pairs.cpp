@@ -1,0 +1,44 @@
+#include "neighbor/candidate_pairs.hpp"
+
+namespace flowarrest {
+
+void choose_candidates(const Box& box, const Particles& particles, const PairList& list, double gap,
+                       CandidatePairs& candidates) {
+  const auto shifts = image_shifts(box);
+  const std::size_t pairs = list.pairs();
+  // Written unconditionally and kept by advancing the count: whether a pair is near is as
+  // unpredictable as whether it touches.
+  candidates.owner.resize(pairs);
+  candidates.partner.resize(pairs);
+  candidates.slot.resize(pairs);
+  candidates.image.resize(pairs);
+  const Vec3* const position = particles.position.data();
+  const double* const radius = particles.radius.data();
+  std::size_t k = 0;
+  for (std::size_t s = 0; s < pairs; ++s) {
+    const std::uint32_t i = list.owner[s], j = list.partner[s];
+    const double reach = radius[i] + radius[j] + gap;
+    const Vec3 r_ij = position[i] - position[j] - shifts[list.image[s]];
+    candidates.owner[k] = i;
+    candidates.partner[k] = j;
+    candidates.slot[k] = static_cast<std::uint32_t>(s);
+    candidates.image[k] = list.image[s];
+    k += r_ij.squaredNorm() < reach * reach;
+  }
+  candidates.owner.resize(k);
+  candidates.partner.resize(k);
+  candidates.slot.resize(k);
+  candidates.image.resize(k);
+}
+
+CandidatePairs all_listed_pairs(const PairList& list) {
+  CandidatePairs all;
+  all.owner = list.owner;
+  all.partner = list.partner;
+  all.image = list.image;
+  all.slot.resize(list.pairs());
+  for (std::size_t s = 0; s < list.pairs(); ++s) all.slot[s] = static_cast<std::uint32_t>(s);
+  return all;
+}
+
+}  // namespace flowarrest

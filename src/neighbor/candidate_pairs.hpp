@@ -1,0 +1,37 @@
+// The pairs of a Verlet list that the force loop tests for contact at every step: those whose
+// surfaces were within a small gap when they were chosen. A dense packing lists some five pairs
+// per sphere within the skin but has fewer than three contacts; testing only the candidates
+// spares the force loop the distance test of the pairs that cannot touch before the candidates
+// are chosen again (neighbor/neighbor_list.hpp says when).
+//
+// The candidates are a subsequence of the list in slot order, so the touching pairs reach the
+// force loop in the same order whichever candidates were chosen: the forces do not depend on the
+// gap, bitwise (contact/pair_forces.hpp).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "box/box.hpp"
+#include "neighbor/pair_list.hpp"
+#include "particles/particles.hpp"
+
+namespace flowarrest {
+
+struct CandidatePairs {
+  // Per candidate: the pair's particles and image, copied from the list so that the force loop
+  // reads them in sequence, and its slot in the list (where its spring is kept).
+  std::vector<std::uint32_t> owner, partner, slot;
+  std::vector<std::uint8_t> image;
+
+  std::size_t size() const { return slot.size(); }
+};
+
+// The listed pairs whose surfaces are closer than `gap` at the particles' present positions.
+void choose_candidates(const Box& box, const Particles& particles, const PairList& list, double gap,
+                       CandidatePairs& candidates);
+
+// Every listed pair, for callers that test them all (tests, one-off evaluations).
+CandidatePairs all_listed_pairs(const PairList& list);
+
+}  // namespace flowarrest
