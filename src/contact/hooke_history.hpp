@@ -26,7 +26,10 @@ struct ContactGeometry {
   double radius_i, radius_j;
   double m_eff;
   Vec3 v_ij;  // v_i - v_j
-  Vec3 omega_i, omega_j;
+  // R_i omega_i + R_j omega_j: the spins add -(spin_sum x n) to the relative velocity at the
+  // contact. (Summed where the inputs are gathered: the force loop then moves three numbers per
+  // contact instead of six.)
+  Vec3 spin_sum;
 };
 
 // The geometry of the listed pair (i, j) at separation r_ij (r_i - r_j at the listed image), from
@@ -40,8 +43,7 @@ inline ContactGeometry contact_geometry(const Particles& p, std::size_t i, std::
                          p.radius[j],
                          p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
                          p.velocity[i] - p.velocity[j] + affine_flow,
-                         p.omega[i],
-                         p.omega[j]};
+                         p.radius[i] * p.omega[i] + p.radius[j] * p.omega[j]};
 }
 
 struct ContactForce {
@@ -80,8 +82,7 @@ struct HookeHistory {
 
     const double v_n = g.v_ij.dot(n);
     const Vec3 v_t = g.v_ij - v_n * n;
-    const Vec3 rolling = g.radius_i * g.omega_i + g.radius_j * g.omega_j;
-    const Vec3 w = v_t - rolling.cross(n);
+    const Vec3 w = v_t - g.spin_sum.cross(n);
 
     const double elastic_normal = kn * overlap - g.m_eff * gamma_n * v_n;
     const double normal = limit_damping && elastic_normal < 0.0 ? 0.0 : elastic_normal;

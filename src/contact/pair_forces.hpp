@@ -50,10 +50,9 @@ struct ContactBatch {
   alignas(64) double rx[stride], ry[stride], rz[stride], r_sq[stride];
   // Filled by the gather stage.
   alignas(64) double radius_i[stride], radius_j[stride];
-  alignas(64) double mass_i[stride], mass_j[stride];
+  alignas(64) double m_eff[stride];
   alignas(64) double vx[stride], vy[stride], vz[stride];
-  alignas(64) double oix[stride], oiy[stride], oiz[stride];
-  alignas(64) double ojx[stride], ojy[stride], ojz[stride];
+  alignas(64) double spin_x[stride], spin_y[stride], spin_z[stride];
   // Springs: read by the gather stage, advanced in place by the model.
   alignas(64) double xix[stride], xiy[stride], xiz[stride];
   // Results of the model.
@@ -86,6 +85,7 @@ void select_touching(const Particles& p, const CandidatePairs& candidates,
   const std::uint32_t* const partner = candidates.partner.data();
   const std::uint32_t* const slot = candidates.slot.data();
   const std::uint8_t* const image = candidates.image.data();
+  const double* const reduced_mass = candidates.reduced_mass.data();
   std::uint8_t* const was_touching = history.may_be_nonzero.data();
   std::size_t k = b.size, apart = 0;
   for (std::size_t c = start; c < end; ++c) {
@@ -94,7 +94,7 @@ void select_touching(const Particles& p, const CandidatePairs& candidates,
     const double r_sq = r_ij.squaredNorm();
     const bool touching = Model::touching(r_sq, radius[i], radius[j]);
     // Written unconditionally; the lane is kept only if the pair touches.
-    b.i[k] = i, b.j[k] = j, b.slot[k] = s;
+    b.i[k] = i, b.j[k] = j, b.slot[k] = s, b.m_eff[k] = reduced_mass[c];
     b.rx[k] = r_ij.x(), b.ry[k] = r_ij.y(), b.rz[k] = r_ij.z(), b.r_sq[k] = r_sq;
     b.apart[apart] = s;
     k += touching;
@@ -115,15 +115,13 @@ void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
   const std::size_t size = b.size;
   for (std::size_t k = 0; k < size; ++k) {
     const std::uint32_t i = b.i[k], j = b.j[k];
-    b.radius_i[k] = p.radius[i], b.radius_j[k] = p.radius[j];
-    b.mass_i[k] = p.mass[i], b.mass_j[k] = p.mass[j];
+    const double radius_i = p.radius[i], radius_j = p.radius[j];
+    b.radius_i[k] = radius_i, b.radius_j[k] = radius_j;
     Vec3 v = p.velocity[i] - p.velocity[j];
     if (affine) v += *affine * Vec3(b.rx[k], b.ry[k], b.rz[k]);
     b.vx[k] = v.x(), b.vy[k] = v.y(), b.vz[k] = v.z();
-    const Vec3& oi = p.omega[i];
-    const Vec3& oj = p.omega[j];
-    b.oix[k] = oi.x(), b.oiy[k] = oi.y(), b.oiz[k] = oi.z();
-    b.ojx[k] = oj.x(), b.ojy[k] = oj.y(), b.ojz[k] = oj.z();
+    const Vec3 spin = radius_i * p.omega[i] + radius_j * p.omega[j];
+    b.spin_x[k] = spin.x(), b.spin_y[k] = spin.y(), b.spin_z[k] = spin.z();
     const Vec3& spring = xi[b.slot[k]];
     b.xix[k] = spring.x(), b.xiy[k] = spring.y(), b.xiz[k] = spring.z();
   }
@@ -133,10 +131,9 @@ void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
                             b.r_sq[k],
                             b.radius_i[k],
                             b.radius_j[k],
-                            b.mass_i[k] * b.mass_j[k] / (b.mass_i[k] + b.mass_j[k]),
+                            b.m_eff[k],
                             Vec3(b.vx[k], b.vy[k], b.vz[k]),
-                            Vec3(b.oix[k], b.oiy[k], b.oiz[k]),
-                            Vec3(b.ojx[k], b.ojy[k], b.ojz[k])};
+                            Vec3(b.spin_x[k], b.spin_y[k], b.spin_z[k])};
     Vec3 spring(b.xix[k], b.xiy[k], b.xiz[k]);
     const ContactForce c = model.evaluate(g, spring, UpdateHistory, dt);
     b.xix[k] = spring.x(), b.xiy[k] = spring.y(), b.xiz[k] = spring.z();
@@ -237,8 +234,8 @@ template <class Model>
 ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p,
                                 const PairList& list, ContactHistory& history, bool update_history,
                                 double dt, const Mat3* affine_gradient = nullptr) {
-  return compute_pair_forces(model, box, p, list, all_listed_pairs(list), history, update_history,
-                             dt, affine_gradient);
+  return compute_pair_forces(model, box, p, list, all_listed_pairs(box, p, list), history,
+                             update_history, dt, affine_gradient);
 }
 
 }  // namespace flowarrest

@@ -1,5 +1,7 @@
 #include "neighbor/candidate_pairs.hpp"
 
+#include <limits>
+
 namespace flowarrest {
 
 void choose_candidates(const Box& box, const Particles& particles, const PairList& list, double gap,
@@ -12,6 +14,8 @@ void choose_candidates(const Box& box, const Particles& particles, const PairLis
   candidates.partner.resize(pairs);
   candidates.slot.resize(pairs);
   candidates.image.resize(pairs);
+  candidates.reduced_mass.resize(pairs);
+  const double* const mass = particles.mass.data();
   const Vec3* const position = particles.position.data();
   const double* const radius = particles.radius.data();
   std::size_t k = 0;
@@ -23,21 +27,19 @@ void choose_candidates(const Box& box, const Particles& particles, const PairLis
     candidates.partner[k] = j;
     candidates.slot[k] = static_cast<std::uint32_t>(s);
     candidates.image[k] = list.image[s];
+    candidates.reduced_mass[k] = mass[i] * mass[j] / (mass[i] + mass[j]);
     k += r_ij.squaredNorm() < reach * reach;
   }
   candidates.owner.resize(k);
   candidates.partner.resize(k);
   candidates.slot.resize(k);
   candidates.image.resize(k);
+  candidates.reduced_mass.resize(k);
 }
 
-CandidatePairs all_listed_pairs(const PairList& list) {
+CandidatePairs all_listed_pairs(const Box& box, const Particles& particles, const PairList& list) {
   CandidatePairs all;
-  all.owner = list.owner;
-  all.partner = list.partner;
-  all.image = list.image;
-  all.slot.resize(list.pairs());
-  for (std::size_t s = 0; s < list.pairs(); ++s) all.slot[s] = static_cast<std::uint32_t>(s);
+  choose_candidates(box, particles, list, std::numeric_limits<double>::infinity(), all);
   return all;
 }
 

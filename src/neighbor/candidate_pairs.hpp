@@ -23,6 +23,8 @@ struct CandidatePairs {
   // reads them in sequence, and its slot in the list (where its spring is kept).
   std::vector<std::uint32_t> owner, partner, slot;
   std::vector<std::uint8_t> image;
+  // m_i m_j / (m_i + m_j), computed once per choice rather than at every step.
+  std::vector<double> reduced_mass;
 
   std::size_t size() const { return slot.size(); }
 };
@@ -32,6 +34,6 @@ void choose_candidates(const Box& box, const Particles& particles, const PairLis
                        CandidatePairs& candidates);
 
 // Every listed pair, for callers that test them all (tests, one-off evaluations).
-CandidatePairs all_listed_pairs(const PairList& list);
+CandidatePairs all_listed_pairs(const Box& box, const Particles& particles, const PairList& list);
 
 }  // namespace flowarrest

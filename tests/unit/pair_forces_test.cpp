@@ -130,7 +130,7 @@ TEST(PairForces, CandidatesGiveTheForcesOfAllListedPairsBitwise) {
   NeighborList neighbors(0.3, gap);
   neighbors.build(box, candidate_copy);
   const PairList& list = neighbors.pairs();
-  const CandidatePairs all = all_listed_pairs(list);
+  const CandidatePairs all = all_listed_pairs(box, candidate_copy, list);
   HookeHistory model;
   model.mu_s = 0.3;
   ContactHistory candidate_history, all_history;
