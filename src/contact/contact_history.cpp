@@ -65,7 +65,7 @@ void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
   const ForceLoopView view = force_loop_view();
   std::size_t next = 0;  // candidates are in slot order
   for (std::size_t s = 0; s < xi_.size(); ++s) {
-    if (next < candidates.size() && candidates.slot[next] == s) {
+    if (next < candidates.size() && candidates[next].slot == s) {
       ++next;
     } else if (view.may_be_nonzero[s]) {
       view.springs[s].setZero();

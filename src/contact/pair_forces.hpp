@@ -81,20 +81,17 @@ void select_touching(const Particles& p, const CandidatePairs& candidates,
   // reload every vector's data pointer at each pair.
   const Vec3* const position = p.position.data();
   const double* const radius = p.radius.data();
-  const std::uint32_t* const owner = candidates.owner.data();
-  const std::uint32_t* const partner = candidates.partner.data();
-  const std::uint32_t* const slot = candidates.slot.data();
-  const std::uint8_t* const image = candidates.image.data();
-  const double* const reduced_mass = candidates.reduced_mass.data();
+  const CandidatePair* const candidate = candidates.data();
   std::uint8_t* const was_touching = history.may_be_nonzero.data();
   std::size_t k = b.size, apart = 0;
   for (std::size_t c = start; c < end; ++c) {
-    const std::uint32_t i = owner[c], j = partner[c], s = slot[c];
-    const Vec3 r_ij = position[i] - position[j] - shifts[image[c]];
+    const CandidatePair& pair = candidate[c];
+    const std::uint32_t i = pair.owner, j = pair.partner, s = pair.slot;
+    const Vec3 r_ij = position[i] - position[j] - shifts[pair.image];
     const double r_sq = r_ij.squaredNorm();
     const bool touching = Model::touching(r_sq, radius[i], radius[j]);
     // Written unconditionally; the lane is kept only if the pair touches.
-    b.i[k] = i, b.j[k] = j, b.slot[k] = s, b.m_eff[k] = reduced_mass[c];
+    b.i[k] = i, b.j[k] = j, b.slot[k] = s, b.m_eff[k] = pair.reduced_mass;
     b.rx[k] = r_ij.x(), b.ry[k] = r_ij.y(), b.rz[k] = r_ij.z(), b.r_sq[k] = r_sq;
     b.apart[apart] = s;
     k += touching;
@@ -193,7 +190,7 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   const auto shifts = image_shifts(box);
   const ContactHistory::ForceLoopView view = history.force_loop_view();
   if (view.springs.size() != list.pairs() ||
-      (candidates.size() > 0 && candidates.slot.back() >= list.pairs())) {
+      (!candidates.empty() && candidates.back().slot >= list.pairs())) {
     throw SimulationError("contact forces: " + std::to_string(view.springs.size()) +
                           " springs and " + std::to_string(candidates.size()) + " candidates for " +
                           std::to_string(list.pairs()) + " listed pairs");

@@ -10,31 +10,20 @@ void choose_candidates(const Box& box, const Particles& particles, const PairLis
   const std::size_t pairs = list.pairs();
   // Written unconditionally and kept by advancing the count: whether a pair is near is as
   // unpredictable as whether it touches.
-  candidates.owner.resize(pairs);
-  candidates.partner.resize(pairs);
-  candidates.slot.resize(pairs);
-  candidates.image.resize(pairs);
-  candidates.reduced_mass.resize(pairs);
-  const double* const mass = particles.mass.data();
+  candidates.resize(pairs);
   const Vec3* const position = particles.position.data();
   const double* const radius = particles.radius.data();
+  const double* const mass = particles.mass.data();
   std::size_t k = 0;
   for (std::size_t s = 0; s < pairs; ++s) {
     const std::uint32_t i = list.owner[s], j = list.partner[s];
     const double reach = radius[i] + radius[j] + gap;
     const Vec3 r_ij = position[i] - position[j] - shifts[list.image[s]];
-    candidates.owner[k] = i;
-    candidates.partner[k] = j;
-    candidates.slot[k] = static_cast<std::uint32_t>(s);
-    candidates.image[k] = list.image[s];
-    candidates.reduced_mass[k] = mass[i] * mass[j] / (mass[i] + mass[j]);
+    candidates[k] = CandidatePair{i, j, static_cast<std::uint32_t>(s), list.image[s],
+                                  mass[i] * mass[j] / (mass[i] + mass[j])};
     k += r_ij.squaredNorm() < reach * reach;
   }
-  candidates.owner.resize(k);
-  candidates.partner.resize(k);
-  candidates.slot.resize(k);
-  candidates.image.resize(k);
-  candidates.reduced_mass.resize(k);
+  candidates.resize(k);
 }
 
 CandidatePairs all_listed_pairs(const Box& box, const Particles& particles, const PairList& list) {

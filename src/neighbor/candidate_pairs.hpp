@@ -18,16 +18,16 @@
 
 namespace flowarrest {
 
-struct CandidatePairs {
-  // Per candidate: the pair's particles and image, copied from the list so that the force loop
-  // reads them in sequence, and its slot in the list (where its spring is kept).
-  std::vector<std::uint32_t> owner, partner, slot;
-  std::vector<std::uint8_t> image;
-  // m_i m_j / (m_i + m_j), computed once per choice rather than at every step.
-  std::vector<double> reduced_mass;
-
-  std::size_t size() const { return slot.size(); }
+// One candidate: the pair's particles and image, copied from the list, and its slot in the list
+// (where its spring is kept). One record, not one array per field: the force loop's selection
+// then needs one pointer instead of five, and has registers left for its work.
+struct CandidatePair {
+  std::uint32_t owner, partner;
+  std::uint32_t slot;
+  std::uint32_t image;  // image code (neighbor/pair_list.hpp)
+  double reduced_mass;  // m_i m_j / (m_i + m_j), computed once per choice, not at every step
 };
+using CandidatePairs = std::vector<CandidatePair>;
 
 // The listed pairs whose surfaces are closer than `gap` at the particles' present positions.
 void choose_candidates(const Box& box, const Particles& particles, const PairList& list, double gap,
