@@ -11,7 +11,7 @@
 //   2. gather + evaluate: copy each touching pair's inputs into structure-of-arrays lanes, then
 //      run evaluate() over the lanes in a loop the compiler vectorises;
 //   3. scatter: add forces and torques to both spheres and store the springs back.
-// The batch (some 130 KB) stays in the second-level cache. Results equal a pair-by-pair loop's to
+// The batch (some 110 KB) stays in the second-level cache. Results equal a pair-by-pair loop's to
 // round-off in the order of the sums (measured against LAMMPS by the `lammps` tests).
 #pragma once
 
@@ -48,9 +48,9 @@ struct ContactBatch {
   // Filled by the selection stage.
   alignas(64) std::uint32_t i[stride], j[stride], slot[stride];
   alignas(64) double rx[stride], ry[stride], rz[stride], r_sq[stride];
+  alignas(64) double m_eff[stride];
   // Filled by the gather stage.
   alignas(64) double radius_i[stride], radius_j[stride];
-  alignas(64) double m_eff[stride];
   alignas(64) double vx[stride], vy[stride], vz[stride];
   alignas(64) double spin_x[stride], spin_y[stride], spin_z[stride];
   // Springs: read by the gather stage, advanced in place by the model.
@@ -60,7 +60,8 @@ struct ContactBatch {
   alignas(64) double tix[stride], tiy[stride], tiz[stride];
   alignas(64) double tjx[stride], tjy[stride], tjz[stride];
   alignas(64) double energy[stride];
-  // Slots of the chunk's pairs that touched at the last evaluation and are apart now.
+  // Slots of the pairs tested by one selection call that touched at the last evaluation and are
+  // apart now.
   alignas(64) std::uint32_t apart[stride];
 };
 
