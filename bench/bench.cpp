@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
   app.add_option("--skin", o.skin, "neighbour-list skin, d")->check(CLI::PositiveNumber);
   app.add_option("--candidate-gap", o.candidate_gap,
                  "gap within which listed pairs are tested for contact at every step, d")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::PositiveNumber);
   app.add_flag("--stress-control", o.stress_control,
                "stress-controlled cell (applied pressure = the state's, tau/p = 0.3)");
   try {

@@ -93,10 +93,15 @@ const std::vector<Key>& table() {
        Range{0, 1, true}},
       {"integration.skin", "d", "neighbour-list skin",
        F64{[](RunConfig& c) { return &c.integration.skin; }}, Range{0, 10, true}},
-      {"integration.candidate_gap", "d",
-       "listed pairs closer than this gap are tested for contact at every step (chosen again as "
-       "the spheres move); a speed setting, results do not depend on it",
-       F64{[](RunConfig& c) { return &c.integration.candidate_gap; }}, Range{0, 10, true}},
+      {"integration.candidate_gap",
+       "d",
+       "listed pairs closer than this gap (at most the skin; a larger gap is the skin) are tested "
+       "for contact at every step, chosen again as the spheres move; a speed setting, results do "
+       "not depend on it",
+       F64{[](RunConfig& c) { return &c.integration.candidate_gap; }},
+       Range{0, 10, true},
+       {},
+       true},
       {"integration.sort_interval", "steps",
        "reorder the spheres in memory along space every this many steps (0: never)",
        U64{[](RunConfig& c) { return &c.integration.sort_interval; }}},

@@ -1,6 +1,9 @@
 #include "neighbor/candidate_pairs.hpp"
 
 #include <limits>
+#include <string>
+
+#include "core/errors.hpp"
 
 namespace flowarrest {
 
@@ -8,6 +11,11 @@ void choose_candidates(const Box& box, const Particles& particles, const PairLis
                        CandidatePairs& candidates) {
   const auto shifts = image_shifts(box);
   const std::size_t pairs = list.pairs();
+  if (list.owner.size() != pairs || list.image.size() != pairs) {
+    throw SimulationError("contact candidates: " + std::to_string(list.owner.size()) +
+                          " pair owners and " + std::to_string(list.image.size()) + " images for " +
+                          std::to_string(pairs) + " listed pairs");
+  }
   // Written unconditionally and kept by advancing the count: whether a pair is near is as
   // unpredictable as whether it touches.
   candidates.resize(pairs);

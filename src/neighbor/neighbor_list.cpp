@@ -14,9 +14,10 @@ NeighborList::NeighborList(double skin, double candidate_gap)
   if (!(skin >= 0.0) || !std::isfinite(skin)) {
     throw InputError("skin", std::to_string(skin), "must be non-negative and finite");
   }
-  if (!(candidate_gap >= 0.0) || !std::isfinite(candidate_gap)) {
-    throw InputError("candidate gap", std::to_string(candidate_gap),
-                     "must be non-negative and finite");
+  // A positive gap, so that a pair at the contact distance within round-off (the force loop and
+  // the choice may round its distance differently) is a candidate.
+  if (!(candidate_gap > 0.0) || !std::isfinite(candidate_gap)) {
+    throw InputError("candidate gap", std::to_string(candidate_gap), "must be positive and finite");
   }
 }
 
@@ -216,6 +217,10 @@ void NeighborList::restore(Snapshot snapshot, const Box& box, const Particles& p
   built_h_inv_ = snapshot.built_h_inv;
   max_contact_ = snapshot.max_contact;
   builds_ = snapshot.builds;
+  if (particles.size() != built_positions_.size()) {
+    throw InputError("neighbor list", std::to_string(built_positions_.size()) + " positions",
+                     "does not fit the " + std::to_string(particles.size()) + " particles");
+  }
   choose_candidates(box, particles);
 }
 

@@ -33,9 +33,9 @@ struct PairList {
   std::vector<std::uint32_t> row_start;  // size N + 1
   std::vector<std::uint32_t> partner;
   std::vector<std::uint8_t> image;
-  // The row of each pair, derived from row_start by index_owners(): lets the force loop run over
-  // the pairs in one flat loop (contact/pair_forces.hpp) instead of a short loop per row, whose
-  // exits the branch predictor cannot foresee.
+  // The row of each pair, derived from row_start by index_owners(): lets the choice of contact
+  // candidates (neighbor/candidate_pairs.hpp) run over the pairs in one flat loop instead of a
+  // short loop per row, whose exits the branch predictor cannot foresee.
   std::vector<std::uint32_t> owner;
 
   std::size_t rows() const { return row_start.empty() ? 0 : row_start.size() - 1; }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/errors.hpp"
+#include "neighbor/neighbor_list.hpp"
 #include "run_test_helpers.hpp"
 
 namespace flowarrest {
@@ -53,6 +54,7 @@ TEST(Config, DefaultsAreThePapersValues) {
   EXPECT_DOUBLE_EQ(c.system.density, 6.0 / 3.14159265358979323846);
   EXPECT_EQ(c.arrest.threshold, 1e-9);
   EXPECT_EQ(c.system.n, 10000u);
+  EXPECT_EQ(c.integration.candidate_gap, NeighborList::default_candidate_gap);
   EXPECT_NO_THROW(validate(c));
   // P_a = p_a I - tau_a (e1 e2 + e2 e1), tau_a = tau_ratio p_a.
   const Mat3 p = c.applied_stress();

@@ -29,13 +29,16 @@ const char* const config_text =
     "[integration]\nskin = 0.1\nsort_interval = 5000\n"
     "[run]\nt_max = 1200\nsnapshot_interval = 300\ncheckpoint_interval = 400\n";
 
-// Runs (or resumes) in `dir` until the end or until the step `stop_at` (0: none).
-StopReason run_in(const std::string& dir, std::uint64_t stop_at, bool resume) {
+// Runs (or resumes) in `dir` until the end or until the step `stop_at` (0: none). A positive
+// `resume_gap` resumes with that candidate gap (a key that may be changed on resume).
+StopReason run_in(const std::string& dir, std::uint64_t stop_at, bool resume,
+                  double resume_gap = 0.0) {
   std::optional<Protocol> protocol;
   std::optional<RunDirectory> out;
   if (resume) {
     Checkpoint c = read_checkpoint(RunDirectory::checkpoint_path(dir));
-    const RunConfig config = parse_config(c.config_toml, "checkpoint");
+    RunConfig config = parse_config(c.config_toml, "checkpoint");
+    if (resume_gap > 0.0) config.integration.candidate_gap = resume_gap;
     out.emplace(RunDirectory::reopen(dir, c.timeseries_bytes));
     protocol.emplace(config, std::move(c));
   } else {
@@ -59,10 +62,12 @@ std::vector<std::string> compared_files(const std::string& dir) {
   return files;
 }
 
-void expect_same_files(const std::string& reference, const std::string& other) {
+void expect_same_files(const std::string& reference, const std::string& other,
+                       bool compare_config = true) {
   const auto files = compared_files(reference);
   EXPECT_GE(files.size(), 13u);  // 5 snapshots of particles and contacts
   for (const std::string& f : files) {
+    if (f == "config.toml" && !compare_config) continue;
     const std::string a = test::file_bytes(reference + "/" + f);
     const std::string b = test::file_bytes(other + "/" + f);
     ASSERT_FALSE(a.empty()) << f;
@@ -116,6 +121,14 @@ TEST_F(Resume, AfterTwoStops) {
   ASSERT_EQ(run_in(dir / "run", 50'001, true), StopReason::interrupted);
   ASSERT_EQ(run_in(dir / "run", 0, true), StopReason::t_max);
   expect_same_files(reference(), dir / "run");
+}
+
+// The candidate gap changes only speed: resuming with another one gives the same results.
+TEST_F(Resume, WithAnotherCandidateGap) {
+  test::ScratchDir dir;
+  ASSERT_EQ(run_in(dir / "run", 47'123, false), StopReason::interrupted);
+  ASSERT_EQ(run_in(dir / "run", 0, true, 0.02), StopReason::t_max);
+  expect_same_files(reference(), dir / "run", /*compare_config=*/false);
 }
 
 // An observer that "crashes" the program at a step, after rows past the last checkpoint.

@@ -204,6 +204,7 @@ TEST(NeighborList, CellThinnerThanTwiceTheCutoffThrows) {
   EXPECT_NO_THROW(list.build(Box::cube(2.7), p));
   EXPECT_THROW(NeighborList(-0.1), InputError);
   EXPECT_THROW(NeighborList(0.3, -0.01), InputError);
+  EXPECT_THROW(NeighborList(0.3, 0.0), InputError);
   EXPECT_EQ(NeighborList(0.3, 0.5).candidate_gap(), 0.3) << "a gap beyond the skin is the skin";
 }
 
