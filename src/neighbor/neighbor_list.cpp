@@ -55,12 +55,11 @@ void NeighborList::build(const Box& box, Particles& particles) {
 
 void NeighborList::choose_candidates(const Box& box, const Particles& particles) {
   flowarrest::choose_candidates(box, particles, list_, candidate_gap_, candidates_);
-  const std::size_t n = particles.size();
-  chosen_positions_.resize(n);
-  const Mat3& h_inv = box.h_inv();
-  const Vec3& o = box.origin();
-  for (std::size_t i = 0; i < n; ++i) chosen_positions_[i] = h_inv * (particles.position[i] - o);
-  chosen_h_inv_ = h_inv;
+  chosen_positions_.resize(particles.size());
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    chosen_positions_[i] = box.fractional(particles.position[i]);
+  }
+  chosen_h_inv_ = box.h_inv();
   ++candidate_choices_;
 }
 
@@ -210,6 +209,11 @@ void NeighborList::restore(Snapshot snapshot, const Box& box, const Particles& p
     throw InputError("neighbor list", std::to_string(l.partner.size()) + " pairs",
                      "inconsistent rows, partners or image codes");
   }
+  if (snapshot.built_positions.size() != particles.size()) {
+    throw InputError("neighbor list",
+                     std::to_string(snapshot.built_positions.size()) + " positions",
+                     "does not fit the " + std::to_string(particles.size()) + " particles");
+  }
   list_ = std::move(snapshot.list);
   list_.index_owners();
   previous_ = PairList{};
@@ -217,10 +221,6 @@ void NeighborList::restore(Snapshot snapshot, const Box& box, const Particles& p
   built_h_inv_ = snapshot.built_h_inv;
   max_contact_ = snapshot.max_contact;
   builds_ = snapshot.builds;
-  if (particles.size() != built_positions_.size()) {
-    throw InputError("neighbor list", std::to_string(built_positions_.size()) + " positions",
-                     "does not fit the " + std::to_string(particles.size()) + " particles");
-  }
   choose_candidates(box, particles);
 }
 
