@@ -73,8 +73,10 @@ const std::vector<Key>& table() {
        F64{[](RunConfig& c) { return &c.initial.volume_fraction; }}, Range{0, 0.5, true}},
       {"contact.kn", "kn", "normal spring stiffness",
        F64{[](RunConfig& c) { return &c.contact.kn; }}, Range{0, inf, true, true}},
-      {"contact.kt", "kn", "tangential spring stiffness",
-       F64{[](RunConfig& c) { return &c.contact.kt; }}, Range{0, inf, false, true}},
+      {"contact.kt", "kn",
+       "tangential spring stiffness (positive: the Coulomb limit resets the spring by dividing by "
+       "it; mu_s = 0 for frictionless contacts)",
+       F64{[](RunConfig& c) { return &c.contact.kt; }}, Range{0, inf, true, true}},
       {"contact.gamma_n", "1/tau0", "normal damping rate (multiplied by m_eff)",
        F64{[](RunConfig& c) { return &c.contact.gamma_n; }}, Range{0, inf, false, true}},
       {"contact.gamma_t", "1/tau0", "tangential damping rate (multiplied by m_eff)",

@@ -122,6 +122,9 @@ TEST(Config, ValuesOutOfRange) {
   EXPECT_EQ(e.field(), "contact.mu_s");
   EXPECT_EQ(e.value(), "-1");
   EXPECT_NE(std::string(e.what()).find("must not be negative"), std::string::npos) << e.what();
+  // kt = 0 would make the Coulomb limit's spring reset divide by zero.
+  e = error_of("[contact]\nkt = 0\n");
+  EXPECT_EQ(e.field(), "contact.kt");
   e = error_of("[integration]\ndt = 0\n");
   EXPECT_EQ(e.field(), "integration.dt");
   e = error_of("[system]\nn = 1\n");
