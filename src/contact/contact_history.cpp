@@ -50,26 +50,15 @@ void ContactHistory::carry_over(const PairList& old_list, const PairList& new_li
     }
   }
   xi_.swap(next_);
-  may_be_nonzero_.clear();
-}
-
-ContactHistory::ForceLoopView ContactHistory::force_loop_view() {
-  if (may_be_nonzero_.size() != xi_.size()) {
-    may_be_nonzero_.resize(xi_.size());
-    for (std::size_t s = 0; s < xi_.size(); ++s) may_be_nonzero_[s] = !is_zero(xi_[s]);
-  }
-  return ForceLoopView{xi_, may_be_nonzero_};
 }
 
 void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
-  const ForceLoopView view = force_loop_view();
   std::size_t next = 0;  // candidates are in slot order
   for (std::size_t s = 0; s < xi_.size(); ++s) {
-    if (next < candidates.size() && candidates[next].slot == s) {
+    if (next < candidates.size() && candidates.slot[next] == s) {
       ++next;
-    } else if (view.may_be_nonzero[s]) {
-      view.springs[s].setZero();
-      view.may_be_nonzero[s] = 0;
+    } else {
+      xi_[s].setZero();
     }
   }
 }

@@ -17,23 +17,8 @@ namespace flowarrest {
 
 class ContactHistory {
  public:
-  // Write access (restore, tests): the force loop's separation flags are recomputed at its next
-  // use, since the springs may have changed.
-  std::vector<Vec3>& slots() {
-    may_be_nonzero_.clear();
-    return xi_;
-  }
+  std::vector<Vec3>& slots() { return xi_; }
   const std::vector<Vec3>& slots() const { return xi_; }
-
-  // What the force loop works on: the springs, and one flag per slot saying whether its spring
-  // may be nonzero (its pair touched at the last force evaluation). With them the loop erases
-  // the spring of a pair that has just separated without storing to the springs of every pair
-  // that is apart, which in a dense packing is half of the list.
-  struct ForceLoopView {
-    std::vector<Vec3>& springs;
-    std::vector<std::uint8_t>& may_be_nonzero;
-  };
-  ForceLoopView force_loop_view();
 
   // Moves the histories of `old_list` to the slots of `new_list`. new_index_of_old maps a
   // particle's index at the old build to its index now (empty: the particles were not
@@ -56,7 +41,6 @@ class ContactHistory {
     Vec3 xi;
   };
   std::vector<Vec3> xi_;
-  std::vector<std::uint8_t> may_be_nonzero_;  // empty: to be recomputed from xi_
   std::vector<Vec3> next_;
   std::vector<std::uint32_t> bucket_start_;
   std::vector<Carried> carried_;

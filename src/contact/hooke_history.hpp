@@ -15,36 +15,10 @@
 
 #include <cmath>
 
+#include "contact/contact_geometry.hpp"
 #include "core/types.hpp"
-#include "particles/particles.hpp"
 
 namespace flowarrest {
-
-struct ContactGeometry {
-  Vec3 r_ij;  // r_i - r_j, nearest image
-  double r_sq;
-  double radius_i, radius_j;
-  double m_eff;
-  Vec3 v_ij;  // v_i - v_j
-  // R_i omega_i + R_j omega_j: the spins add -(spin_sum x n) to the relative velocity at the
-  // contact. (Summed where the inputs are gathered: the force loop then moves three numbers per
-  // contact instead of six.)
-  Vec3 spin_sum;
-};
-
-// The geometry of the listed pair (i, j) at separation r_ij (r_i - r_j at the listed image), from
-// the spheres' state as stored; `affine_flow` is added to the relative velocity (the cell's
-// L r_ij when contacts see the affine flow, else zero).
-inline ContactGeometry contact_geometry(const Particles& p, std::size_t i, std::size_t j,
-                                        const Vec3& r_ij, const Vec3& affine_flow = Vec3::Zero()) {
-  return ContactGeometry{r_ij,
-                         r_ij.squaredNorm(),
-                         p.radius[i],
-                         p.radius[j],
-                         p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-                         p.velocity[i] - p.velocity[j] + affine_flow,
-                         p.radius[i] * p.omega[i] + p.radius[j] * p.omega[j]};
-}
 
 struct ContactForce {
   Vec3 force_on_i;  // F_n + F_t; the force on j is its negative
@@ -65,8 +39,7 @@ struct HookeHistory {
 
   // Whether the pair is in contact at squared distance r_sq.
   static bool touching(double r_sq, double radius_i, double radius_j) {
-    const double contact = radius_i + radius_j;
-    return r_sq < contact * contact;
+    return spheres_overlap(r_sq, radius_i, radius_j);
   }
 
   // Force for a touching pair. With update_history false the spring xi is read but not advanced

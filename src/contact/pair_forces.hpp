@@ -5,9 +5,8 @@
 // written pair by pair it runs one pair at a time. The loop therefore takes the touching pairs in
 // batches of ContactBatch::capacity and works on each in three stages:
 //   1. select: distance test of the contact candidates (neighbor/candidate_pairs.hpp), appending
-//      the touching ones to the batch without branching (the test is unpredictable in a dense
-//      packing), in one flat loop over the pairs (a loop per row would mispredict at every row's
-//      end);
+//      the touching ones to the batch without branching (contact/select_touching.hpp), in one
+//      flat loop over the pairs (a loop per row would mispredict at every row's end);
 //   2. gather + evaluate: copy each touching pair's inputs into structure-of-arrays lanes, then
 //      run evaluate() over the lanes in a loop the compiler vectorises;
 //   3. scatter: add forces and torques to both spheres and store the springs back.
@@ -21,8 +20,13 @@
 #include <string>
 
 #include "box/box.hpp"
+#include "contact/contact_batch.hpp"
 #include "contact/contact_history.hpp"
+#include "contact/gather_inputs.hpp"
 #include "contact/hooke_history.hpp"
+#include "contact/packed_spheres.hpp"
+#include "contact/scatter_results.hpp"
+#include "contact/select_touching.hpp"
 #include "core/errors.hpp"
 #include "neighbor/candidate_pairs.hpp"
 #include "neighbor/pair_list.hpp"
@@ -38,91 +42,21 @@ struct ContactSums {
 
 namespace detail {
 
-// Structure-of-arrays lanes of one batch of touching pairs.
-struct ContactBatch {
-  static constexpr std::size_t capacity = 512;  // touching pairs per batch
-  // Each array is padded by a cache line: arrays exactly 4 KiB apart would all map to the same
-  // first-level cache sets, and a lane's loads would evict each other.
-  static constexpr std::size_t stride = capacity + 8;
-  std::size_t size = 0;
-  // Filled by the selection stage.
-  alignas(64) std::uint32_t i[stride], j[stride], slot[stride];
-  alignas(64) double rx[stride], ry[stride], rz[stride], r_sq[stride];
-  alignas(64) double m_eff[stride];
-  // Filled by the gather stage.
-  alignas(64) double radius_i[stride], radius_j[stride];
-  alignas(64) double vx[stride], vy[stride], vz[stride];
-  alignas(64) double spin_x[stride], spin_y[stride], spin_z[stride];
-  // Springs: read by the gather stage, advanced in place by the model.
-  alignas(64) double xix[stride], xiy[stride], xiz[stride];
-  // Results of the model.
-  alignas(64) double fx[stride], fy[stride], fz[stride];
-  alignas(64) double tix[stride], tiy[stride], tiz[stride];
-  alignas(64) double tjx[stride], tjy[stride], tjz[stride];
-  alignas(64) double energy[stride];
-  // Slots of the pairs tested by one selection call that touched at the last evaluation and are
-  // apart now.
-  alignas(64) std::uint32_t apart[stride];
-};
-
 struct BatchSums {
   double w00 = 0, w01 = 0, w02 = 0, w10 = 0, w11 = 0, w12 = 0, w20 = 0, w21 = 0, w22 = 0;
   double elastic_energy = 0;
 };
 
-// Stage 1 for the candidates [start, end): appends the touching pairs to the batch's lanes and
-// erases the springs of the pairs that have just separated. The caller keeps end - start within
-// the batch's free lanes.
-template <class Model>
-void select_touching(const Particles& p, const CandidatePairs& candidates,
-                     const std::array<Vec3, image_codes>& shifts, std::size_t start,
-                     std::size_t end, const ContactHistory::ForceLoopView& history,
-                     ContactBatch& b) {
-  // Raw pointers: the byte stores to was_touching may alias anything, and would make the compiler
-  // reload every vector's data pointer at each pair.
-  const Vec3* const position = p.position.data();
-  const double* const radius = p.radius.data();
-  const CandidatePair* const candidate = candidates.data();
-  std::uint8_t* const was_touching = history.may_be_nonzero.data();
-  std::size_t k = b.size, apart = 0;
-  for (std::size_t c = start; c < end; ++c) {
-    const CandidatePair& pair = candidate[c];
-    const std::uint32_t i = pair.owner, j = pair.partner, s = pair.slot;
-    const Vec3 r_ij = position[i] - position[j] - shifts[pair.image];
-    const double r_sq = r_ij.squaredNorm();
-    const bool touching = Model::touching(r_sq, radius[i], radius[j]);
-    // Written unconditionally; the lane is kept only if the pair touches.
-    b.i[k] = i, b.j[k] = j, b.slot[k] = s, b.m_eff[k] = pair.reduced_mass;
-    b.rx[k] = r_ij.x(), b.ry[k] = r_ij.y(), b.rz[k] = r_ij.z(), b.r_sq[k] = r_sq;
-    b.apart[apart] = s;
-    k += touching;
-    apart += was_touching[s] > touching;  // touched at the last evaluation, apart now
-    was_touching[s] = touching;
-  }
-  b.size = k;
-  for (std::size_t a = 0; a < apart; ++a) history.springs[b.apart[a]].setZero();
-}
-
-// Stages 2 (gather and evaluate). UpdateHistory is a template parameter so that the vectorised loop
-// has a single body.
-// A non-null `affine` is the cell's velocity gradient L: the contact's relative velocity then gets
-// the affine flow L r_ij on top of the peculiar velocities (see SimulationSpec).
+// Stage 2: gather (contact/gather_inputs.hpp) and evaluate. UpdateHistory is a template parameter
+// so that the vectorised loop has a single body. A non-null `affine` is the cell's velocity
+// gradient L: the contact's relative velocity then gets the affine flow L r_ij on top of the
+// peculiar velocities (see SimulationSpec).
 template <bool UpdateHistory, class Model>
 void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
-                    const std::vector<Vec3>& xi, double dt, const Mat3* affine, BatchSums& sums) {
+                    const PackedSpheres& packed, const std::vector<Vec3>& xi, double dt,
+                    const Mat3* affine, BatchSums& sums) {
+  gather_inputs(b, p, packed, xi, affine);
   const std::size_t size = b.size;
-  for (std::size_t k = 0; k < size; ++k) {
-    const std::uint32_t i = b.i[k], j = b.j[k];
-    const double radius_i = p.radius[i], radius_j = p.radius[j];
-    b.radius_i[k] = radius_i, b.radius_j[k] = radius_j;
-    Vec3 v = p.velocity[i] - p.velocity[j];
-    if (affine) v += *affine * Vec3(b.rx[k], b.ry[k], b.rz[k]);
-    b.vx[k] = v.x(), b.vy[k] = v.y(), b.vz[k] = v.z();
-    const Vec3 spin = radius_i * p.omega[i] + radius_j * p.omega[j];
-    b.spin_x[k] = spin.x(), b.spin_y[k] = spin.y(), b.spin_z[k] = spin.z();
-    const Vec3& spring = xi[b.slot[k]];
-    b.xix[k] = spring.x(), b.xiy[k] = spring.y(), b.xiz[k] = spring.z();
-  }
   // The model over the lanes: no reductions here, so that the loop vectorises as it is.
   for (std::size_t k = 0; k < size; ++k) {
     const ContactGeometry g{Vec3(b.rx[k], b.ry[k], b.rz[k]),
@@ -155,19 +89,6 @@ void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
   sums.elastic_energy += energy;
 }
 
-// Stage 3.
-inline void scatter_batch(const ContactBatch& b, Particles& p, std::vector<Vec3>& xi) {
-  for (std::size_t k = 0; k < b.size; ++k) {
-    const std::uint32_t i = b.i[k], j = b.j[k];
-    const Vec3 f(b.fx[k], b.fy[k], b.fz[k]);
-    p.force[i] += f;
-    p.force[j] -= f;
-    p.torque[i] += Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
-    p.torque[j] += Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
-    xi[b.slot[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
-  }
-}
-
 }  // namespace detail
 
 // Sets particles.force and particles.torque to the contact forces of all touching pairs, testing
@@ -183,21 +104,19 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
                                 const PairList& list, const CandidatePairs& candidates,
                                 ContactHistory& history, bool update_history, double dt,
                                 const Mat3* affine_gradient = nullptr) {
-  const std::size_t n = p.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    p.force[i].setZero();
-    p.torque[i].setZero();
-  }
   const auto shifts = image_shifts(box);
-  const ContactHistory::ForceLoopView view = history.force_loop_view();
-  if (view.springs.size() != list.pairs() ||
-      (!candidates.empty() && candidates.back().slot >= list.pairs())) {
-    throw SimulationError("contact forces: " + std::to_string(view.springs.size()) +
-                          " springs and " + std::to_string(candidates.size()) + " candidates for " +
+  std::vector<Vec3>& springs = history.slots();
+  if (springs.size() != list.pairs() ||
+      (!candidates.empty() && candidates.slot.back() >= list.pairs())) {
+    throw SimulationError("contact forces: " + std::to_string(springs.size()) + " springs and " +
+                          std::to_string(candidates.size()) + " candidates for " +
                           std::to_string(list.pairs()) + " listed pairs");
   }
   // Thread-local: the batch is too large for the stack of every caller, and reused across steps.
   thread_local detail::ContactBatch batch;
+  thread_local detail::PackedSpheres packed;
+  packed.pack(p, shifts);
+  detail::clear_force_sums(p);
   constexpr std::size_t capacity = detail::ContactBatch::capacity;
   detail::BatchSums batch_sums;
   std::size_t contacts = 0;
@@ -208,17 +127,20 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
     // overflows; repeat until the batch is full.
     while (batch.size < capacity && next < candidates.size()) {
       const std::size_t end = std::min(candidates.size(), next + (capacity - batch.size));
-      detail::select_touching<Model>(p, candidates, shifts, next, end, view, batch);
+      detail::select_touching(p, candidates, shifts, packed, next, end, springs, batch);
       next = end;
     }
     if (update_history) {
-      detail::evaluate_batch<true>(model, batch, p, view.springs, dt, affine_gradient, batch_sums);
+      detail::evaluate_batch<true>(model, batch, p, packed, springs, dt, affine_gradient,
+                                   batch_sums);
     } else {
-      detail::evaluate_batch<false>(model, batch, p, view.springs, dt, affine_gradient, batch_sums);
+      detail::evaluate_batch<false>(model, batch, p, packed, springs, dt, affine_gradient,
+                                    batch_sums);
     }
-    detail::scatter_batch(batch, p, view.springs);
+    detail::scatter_results(batch, p, packed, springs);
     contacts += batch.size;
   }
+  detail::finish_force_sums(packed, p);
   ContactSums sums;
   sums.virial << batch_sums.w00, batch_sums.w01, batch_sums.w02, batch_sums.w10, batch_sums.w11,
       batch_sums.w12, batch_sums.w20, batch_sums.w21, batch_sums.w22;

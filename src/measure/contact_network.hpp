@@ -93,7 +93,7 @@ void build_contact_network(ContactNetwork& out, const Model& model, const Box& b
     for (std::uint32_t s = list.row_start[a]; s < list.row_start[a + 1]; ++s) {
       const std::uint32_t b = list.partner[s];
       const Vec3 r_ij = ra - p.position[b] - shifts[list.image[s]];
-      const double r_sq = r_ij.squaredNorm();
+      const double r_sq = squared_length(r_ij);
       if (!Model::touching(r_sq, p.radius[a], p.radius[b])) continue;
       const ContactGeometry g = contact_geometry(
           p, a, b, r_ij, affine_gradient ? Vec3(*affine_gradient * r_ij) : Vec3::Zero());

@@ -27,8 +27,9 @@ void choose_candidates(const Box& box, const Particles& particles, const PairLis
     const std::uint32_t i = list.owner[s], j = list.partner[s];
     const double reach = radius[i] + radius[j] + gap;
     const Vec3 r_ij = position[i] - position[j] - shifts[list.image[s]];
-    candidates[k] = CandidatePair{i, j, static_cast<std::uint32_t>(s), list.image[s],
-                                  mass[i] * mass[j] / (mass[i] + mass[j])};
+    candidates.owner[k] = i, candidates.partner[k] = j;
+    candidates.slot[k] = static_cast<std::uint32_t>(s), candidates.image[k] = list.image[s];
+    candidates.reduced_mass[k] = mass[i] * mass[j] / (mass[i] + mass[j]);
     k += r_ij.squaredNorm() < reach * reach;
   }
   candidates.resize(k);

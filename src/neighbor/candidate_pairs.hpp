@@ -18,16 +18,21 @@
 
 namespace flowarrest {
 
-// One candidate: the pair's particles and image, copied from the list, and its slot in the list
-// (where its spring is kept). One record, not one array per field: the force loop's selection
-// then needs one pointer instead of five, and has registers left for its work.
-struct CandidatePair {
-  std::uint32_t owner, partner;
-  std::uint32_t slot;
-  std::uint32_t image;  // image code (neighbor/pair_list.hpp)
-  double reduced_mass;  // m_i m_j / (m_i + m_j), computed once per choice, not at every step
+// The candidates, one array per field (the force loop's selection loads eight of each at once):
+// the pair's particles and image, copied from the list, its slot in the list (where its spring is
+// kept), and its reduced mass m_i m_j / (m_i + m_j), computed once per choice, not at every step.
+struct CandidatePairs {
+  std::vector<std::uint32_t> owner, partner;
+  std::vector<std::uint32_t> slot;
+  std::vector<std::uint32_t> image;  // image code (neighbor/pair_list.hpp)
+  std::vector<double> reduced_mass;
+
+  std::size_t size() const { return slot.size(); }
+  bool empty() const { return slot.empty(); }
+  void resize(std::size_t n) {
+    owner.resize(n), partner.resize(n), slot.resize(n), image.resize(n), reduced_mass.resize(n);
+  }
 };
-using CandidatePairs = std::vector<CandidatePair>;
 
 // The listed pairs whose surfaces are closer than `gap` at the particles' present positions.
 void choose_candidates(const Box& box, const Particles& particles, const PairList& list, double gap,

@@ -293,11 +293,11 @@ TEST(NeighborList, ListAndCandidatesHoldEveryContactWhileSpheresMoveAndCellDefor
     const CandidatePairs& c = list.candidates();
     for (std::size_t k = 0; k < c.size(); ++k) {
       // A candidate is the listed pair of its slot.
-      ASSERT_EQ(c[k].owner, list.pairs().owner[c[k].slot]);
-      ASSERT_EQ(c[k].partner, list.pairs().partner[c[k].slot]);
-      ASSERT_EQ(c[k].image, list.pairs().image[c[k].slot]);
-      ASSERT_TRUE(k == 0 || c[k].slot > c[k - 1].slot) << "candidates in slot order";
-      candidates[{c[k].owner, c[k].partner}].push_back(static_cast<std::uint8_t>(c[k].image));
+      ASSERT_EQ(c.owner[k], list.pairs().owner[c.slot[k]]);
+      ASSERT_EQ(c.partner[k], list.pairs().partner[c.slot[k]]);
+      ASSERT_EQ(c.image[k], list.pairs().image[c.slot[k]]);
+      ASSERT_TRUE(k == 0 || c.slot[k] > c.slot[k - 1]) << "candidates in slot order";
+      candidates[{c.owner[k], c.partner[k]}].push_back(static_cast<std::uint8_t>(c.image[k]));
     }
   };
   index_list();

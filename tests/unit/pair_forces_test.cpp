@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <memory>
+#include <utility>
+
 #include "contact/contact_history.hpp"
 #include "contact/hooke_history.hpp"
 #include "neighbor/neighbor_list.hpp"
@@ -85,8 +89,6 @@ TEST(PairForces, BatchedLoopEqualsPairByPairLoopWhileContactsFormAndBreak) {
   std::vector<Vec3> reference_springs = history.slots();
   Particles reference = batched;
 
-  // Read through a const reference: the non-const slots() would reset the loop's flags, and the
-  // flags carried from one evaluation to the next are what this test must exercise.
   const ContactHistory& springs = history;
   std::size_t formed = 0, broken = 0;
   std::vector<std::uint8_t> touched(list.pairs(), 0);
@@ -171,6 +173,109 @@ TEST(PairForces, CandidatesGiveTheForcesOfAllListedPairsBitwise) {
   EXPECT_GT(jumped_out, 20u) << "touching pairs must leave the candidates for the erasure to count";
 }
 
+// The vectorised selection, gather and scatter stages (contact/select_touching.hpp,
+// contact/gather_inputs.hpp, contact/scatter_results.hpp) against their scalar versions, lane
+// by lane and bit for bit, over
+// chunks of candidates of every length modulo 8 (the vectorised stages take the last few
+// candidates one at a time) that start anywhere in a batch.
+TEST(PairForces, VectorisedStagesEqualTheScalarOnesBitwise) {
+#ifndef FLOWARREST_AVX512_LANES
+  GTEST_SKIP() << "built without AVX-512: the force loop has only its scalar stages";
+#else
+  test::Random random(17);
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(9.0, 10.0, 11.0), 3.5, -2.0, 4.0);
+  Particles p = random_packing(box, 1300, random);
+  NeighborList neighbors(0.3);
+  neighbors.build(box, p);
+  // All listed pairs: about half of them touch.
+  const CandidatePairs candidates = all_listed_pairs(box, p, neighbors.pairs());
+  const auto shifts = image_shifts(box);
+  detail::PackedSpheres packed;
+  packed.pack(p, shifts);
+  std::vector<Vec3> springs(neighbors.pairs().pairs());
+  for (Vec3& xi : springs) xi = random.vector(-1e-3, 1e-3);
+
+  using Batch = detail::ContactBatch;
+  auto scalar = std::make_unique<Batch>(), vectorised = std::make_unique<Batch>();
+  std::vector<Vec3> scalar_springs = springs, vectorised_springs = springs;
+  Particles scalar_sums = p;  // forces and torques zero, as the packed sums
+  ASSERT_TRUE(scalar_sums.force[0].isZero(0.0));
+  std::size_t next = 0, chunks = 0, touching = 0;
+  while (next < candidates.size()) {
+    // Start within the batch and take a chunk of 0 to 40 candidates.
+    const auto size = static_cast<std::size_t>(random.integer(0, Batch::capacity - 41));
+    const std::size_t end =
+        std::min(candidates.size(), next + static_cast<std::size_t>(random.integer(0, 40)));
+    scalar->size = vectorised->size = size;
+    // The lanes before `size` are what the last chunks left, and the gather below works on them
+    // too: the same in both.
+    std::copy_n(scalar->i, size, vectorised->i);
+    std::copy_n(scalar->j, size, vectorised->j);
+    std::copy_n(scalar->slot, size, vectorised->slot);
+    detail::select_touching_scalar(p, candidates, shifts, next, end, scalar_springs, *scalar);
+    detail::select_touching_avx512(p, candidates, shifts, packed, next, end, vectorised_springs,
+                                   *vectorised);
+    ASSERT_EQ(scalar->size, vectorised->size) << "candidates " << next << " to " << end;
+    for (std::size_t k = size; k < scalar->size; ++k) {
+      ASSERT_EQ(scalar->i[k], vectorised->i[k]);
+      ASSERT_EQ(scalar->j[k], vectorised->j[k]);
+      ASSERT_EQ(scalar->slot[k], vectorised->slot[k]);
+      ASSERT_EQ(scalar->m_eff[k], vectorised->m_eff[k]);
+      ASSERT_EQ(scalar->rx[k], vectorised->rx[k]);
+      ASSERT_EQ(scalar->ry[k], vectorised->ry[k]);
+      ASSERT_EQ(scalar->rz[k], vectorised->rz[k]);
+      ASSERT_EQ(scalar->r_sq[k], vectorised->r_sq[k]);
+    }
+    detail::gather_inputs_scalar(*scalar, p, scalar_springs, nullptr);
+    detail::gather_inputs_avx512(*vectorised, p, packed, vectorised_springs);
+    for (std::size_t k = 0; k < scalar->size; ++k) {
+      ASSERT_EQ(scalar->radius_i[k], vectorised->radius_i[k]);
+      ASSERT_EQ(scalar->radius_j[k], vectorised->radius_j[k]);
+      ASSERT_EQ(scalar->vx[k], vectorised->vx[k]);
+      ASSERT_EQ(scalar->vy[k], vectorised->vy[k]);
+      ASSERT_EQ(scalar->vz[k], vectorised->vz[k]);
+      ASSERT_EQ(scalar->spin_x[k], vectorised->spin_x[k]);
+      ASSERT_EQ(scalar->spin_y[k], vectorised->spin_y[k]);
+      ASSERT_EQ(scalar->spin_z[k], vectorised->spin_z[k]);
+      ASSERT_EQ(scalar->xix[k], vectorised->xix[k]);
+      ASSERT_EQ(scalar->xiy[k], vectorised->xiy[k]);
+      ASSERT_EQ(scalar->xiz[k], vectorised->xiz[k]);
+    }
+    // Results for the scatter: random, the same in both.
+    for (std::size_t k = 0; k < scalar->size; ++k) {
+      for (double* lane : {scalar->fx, scalar->fy, scalar->fz, scalar->tix, scalar->tiy,
+                           scalar->tiz, scalar->tjx, scalar->tjy, scalar->tjz}) {
+        lane[k] = random.uniform(-1.0, 1.0);
+      }
+    }
+    for (auto [from, to] : {std::pair{scalar->fx, vectorised->fx},
+                            {scalar->fy, vectorised->fy},
+                            {scalar->fz, vectorised->fz},
+                            {scalar->tix, vectorised->tix},
+                            {scalar->tiy, vectorised->tiy},
+                            {scalar->tiz, vectorised->tiz},
+                            {scalar->tjx, vectorised->tjx},
+                            {scalar->tjy, vectorised->tjy},
+                            {scalar->tjz, vectorised->tjz}}) {
+      std::copy_n(from, scalar->size, to);
+    }
+    detail::scatter_results_scalar(*scalar, scalar_sums, scalar_springs);
+    detail::scatter_results_avx512(*vectorised, packed, vectorised_springs);
+    touching += scalar->size - size;
+    next = end;
+    ++chunks;
+  }
+  EXPECT_EQ(scalar_springs, vectorised_springs) << "the same springs erased and stored";
+  Particles vectorised_sums = p;
+  packed.unpack_sums(vectorised_sums);
+  EXPECT_EQ(scalar_sums.force, vectorised_sums.force);
+  EXPECT_EQ(scalar_sums.torque, vectorised_sums.torque);
+  EXPECT_GT(touching, candidates.size() / 4);
+  EXPECT_LT(touching, 3 * candidates.size() / 4);
+  EXPECT_GT(chunks, 300u);
+#endif
+}
+
 TEST(PairForces, SpringWrittenFromOutsideIsErasedWhenItsPairIsApart) {
   test::Random random(11);
   const Box box = Box::cube(10.0);
@@ -182,8 +287,7 @@ TEST(PairForces, SpringWrittenFromOutsideIsErasedWhenItsPairIsApart) {
   ContactHistory history;
   history.slots().assign(list.pairs(), Vec3::Zero());
   compute_pair_forces(model, box, p, list, history, true, 0.02);
-  // A spring set by hand (as restore() does) on a pair that is apart: the loop must not trust its
-  // flags from the last evaluation, which say that this slot needs no erasing.
+  // A spring set by hand (as restore() does) on a pair that is apart at the last evaluation.
   std::size_t apart = list.pairs();
   for (std::size_t s = 0; s < list.pairs() && apart == list.pairs(); ++s) {
     if (history.slots()[s].isZero(0.0)) apart = s;

@@ -1,0 +1,38 @@
+// The lanes of one batch of touching pairs in the force loop (contact/pair_forces.hpp): one
+// array per input and result of the contact model, so that the model runs over them in a loop
+// the compiler vectorises.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace flowarrest::detail {
+
+struct ContactBatch {
+  static constexpr std::size_t capacity = 512;  // touching pairs per batch
+  // Each array has room for capacity + 8 entries: the vectorised selection stores eight lanes at
+  // a time past the last one kept; and the arrays, not 4 KiB apart, do not all map to the same
+  // first-level cache sets (a lane's loads would evict each other).
+  static constexpr std::size_t stride = capacity + 8;
+  std::size_t size = 0;
+  // Filled by the selection stage.
+  alignas(64) std::uint32_t i[stride], j[stride], slot[stride];
+  alignas(64) double rx[stride], ry[stride], rz[stride], r_sq[stride];
+  alignas(64) double m_eff[stride];
+  // Filled by the gather stage.
+  alignas(64) double radius_i[stride], radius_j[stride];
+  alignas(64) double vx[stride], vy[stride], vz[stride];
+  alignas(64) double spin_x[stride], spin_y[stride], spin_z[stride];
+  // Springs: read by the gather stage, advanced in place by the model.
+  alignas(64) double xix[stride], xiy[stride], xiz[stride];
+  // Results of the model.
+  alignas(64) double fx[stride], fy[stride], fz[stride];
+  alignas(64) double tix[stride], tiy[stride], tiz[stride];
+  alignas(64) double tjx[stride], tjy[stride], tjz[stride];
+  alignas(64) double energy[stride];
+  // Slots of the candidates tested by one selection call that do not touch (their springs are
+  // erased).
+  alignas(64) std::uint32_t apart[stride];
+};
+
+}  // namespace flowarrest::detail

@@ -1,0 +1,66 @@
+// The particles' state that the force loop's AVX-512 stages load, packed four numbers per
+// particle so that one 256-bit load brings what a pair needs of a sphere: (x, y, z, R),
+// (v_x, v_y, v_z, R), (omega_x, omega_y, omega_z, R); the image shifts as (x, y, z, 0); and
+// the force and torque sums the same way. Packed once per force evaluation (a pass over the
+// particles), read some six times per sphere. Builds without those stages leave it empty.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "contact/avx512_lanes.hpp"
+#include "core/types.hpp"
+#include "neighbor/pair_list.hpp"
+#include "particles/particles.hpp"
+
+namespace flowarrest::detail {
+
+struct PackedSpheres {
+  // Four numbers, 32-byte aligned (std::vector allocates over-aligned types aligned): no
+  // particle's numbers straddle two cache lines, and aligned loads and stores may be used.
+  struct alignas(32) Quad {
+    double v[4];
+  };
+  using Array = std::vector<Quad>;
+  Array position, velocity, omega;  // the fourth number is the radius
+  Array force, torque;              // the fourth number is unused
+  // The numbers of an array, four per particle.
+  static const double* numbers(const Array& a) { return a.data()->v; }
+  static double* numbers(Array& a) { return a.data()->v; }
+  alignas(32) double shift[4 * image_codes];
+
+  // Packs the state and clears the sums.
+  void pack([[maybe_unused]] const Particles& p,
+            [[maybe_unused]] const std::array<Vec3, image_codes>& shifts) {
+#ifdef FLOWARREST_AVX512_LANES
+    const std::size_t n = p.size();
+    position.resize(n), velocity.resize(n), omega.resize(n);
+    force.assign(n, Quad{}), torque.assign(n, Quad{});
+    for (std::size_t i = 0; i < n; ++i) {
+      put(position, i, p.position[i], p.radius[i]);
+      put(velocity, i, p.velocity[i], p.radius[i]);
+      put(omega, i, p.omega[i], p.radius[i]);
+    }
+    for (int c = 0; c < image_codes; ++c) {
+      shift[4 * c] = shifts[c].x(), shift[4 * c + 1] = shifts[c].y();
+      shift[4 * c + 2] = shifts[c].z(), shift[4 * c + 3] = 0.0;
+    }
+#endif
+  }
+
+  // Sets the particles' force and torque to the sums.
+  void unpack_sums(Particles& p) const {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p.force[i] = Vec3(force[i].v[0], force[i].v[1], force[i].v[2]);
+      p.torque[i] = Vec3(torque[i].v[0], torque[i].v[1], torque[i].v[2]);
+    }
+  }
+
+ private:
+  static void put(Array& to, std::size_t i, const Vec3& v, double radius) {
+    to[i] = Quad{{v.x(), v.y(), v.z(), radius}};
+  }
+};
+
+}  // namespace flowarrest::detail

@@ -1,0 +1,110 @@
+// Stage 3 of the force loop (contact/pair_forces.hpp): adds each touching pair's force and
+// torques to both spheres, in lane order, and stores its spring back.
+//
+// Two versions with the same results, bit for bit (tests/unit/pair_forces_test.cpp): scalar,
+// into the particles' force and torque; and AVX-512 (when the compiler targets it), into the
+// packed four-number accumulators of contact/packed_spheres.hpp, one 256-bit load, add and store
+// per sphere and vector, the lanes turned back into per-pair records eight at a time. The sums
+// are the same additions in the same order either way.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "contact/avx512_lanes.hpp"
+#include "contact/contact_batch.hpp"
+#include "contact/packed_spheres.hpp"
+#include "core/types.hpp"
+#include "particles/particles.hpp"
+
+namespace flowarrest::detail {
+
+inline void scatter_results_scalar(const ContactBatch& b, Particles& p,
+                                   std::vector<Vec3>& springs) {
+  for (std::size_t k = 0; k < b.size; ++k) {
+    const std::uint32_t i = b.i[k], j = b.j[k];
+    const Vec3 f(b.fx[k], b.fy[k], b.fz[k]);
+    p.force[i] += f;
+    p.force[j] -= f;
+    p.torque[i] += Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
+    p.torque[j] += Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
+    springs[b.slot[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
+  }
+}
+
+#ifdef FLOWARREST_AVX512_LANES
+FLOWARREST_AVX512_BEGIN
+inline void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
+                                   std::vector<Vec3>& springs) {
+  double* const force = PackedSpheres::numbers(packed.force);
+  double* const torque = PackedSpheres::numbers(packed.torque);
+  double* const spring = springs.data()->data();
+  auto add_pair = [&](std::size_t k, __m256d f, __m256d ti, __m256d tj, __m256d xi) {
+    double* const fi = force + 4 * std::size_t(b.i[k]);
+    double* const fj = force + 4 * std::size_t(b.j[k]);
+    _mm256_store_pd(fi, _mm256_add_pd(_mm256_load_pd(fi), f));
+    _mm256_store_pd(fj, _mm256_sub_pd(_mm256_load_pd(fj), f));
+    double* const ti_at = torque + 4 * std::size_t(b.i[k]);
+    double* const tj_at = torque + 4 * std::size_t(b.j[k]);
+    _mm256_store_pd(ti_at, _mm256_add_pd(_mm256_load_pd(ti_at), ti));
+    _mm256_store_pd(tj_at, _mm256_add_pd(_mm256_load_pd(tj_at), tj));
+    // Three numbers: the masked lane is not written, so the neighbouring spring stays as it is.
+    _mm256_mask_storeu_pd(spring + 3 * std::size_t(b.slot[k]), 0x7, xi);
+  };
+  const __m512d zero = _mm512_setzero_pd();
+  std::size_t k = 0;
+  for (; k + 8 <= b.size; k += 8) {
+    __m256d f[8], ti[8], tj[8], xi[8];
+    untranspose_8x4(
+        Lanes4{_mm512_load_pd(b.fx + k), _mm512_load_pd(b.fy + k), _mm512_load_pd(b.fz + k), zero},
+        f);
+    untranspose_8x4(Lanes4{_mm512_load_pd(b.tix + k), _mm512_load_pd(b.tiy + k),
+                           _mm512_load_pd(b.tiz + k), zero},
+                    ti);
+    untranspose_8x4(Lanes4{_mm512_load_pd(b.tjx + k), _mm512_load_pd(b.tjy + k),
+                           _mm512_load_pd(b.tjz + k), zero},
+                    tj);
+    untranspose_8x4(Lanes4{_mm512_load_pd(b.xix + k), _mm512_load_pd(b.xiy + k),
+                           _mm512_load_pd(b.xiz + k), zero},
+                    xi);
+    for (int l = 0; l < 8; ++l) add_pair(k + l, f[l], ti[l], tj[l], xi[l]);
+  }
+  for (; k < b.size; ++k) {  // the last few lanes
+    add_pair(k, _mm256_setr_pd(b.fx[k], b.fy[k], b.fz[k], 0.0),
+             _mm256_setr_pd(b.tix[k], b.tiy[k], b.tiz[k], 0.0),
+             _mm256_setr_pd(b.tjx[k], b.tjy[k], b.tjz[k], 0.0),
+             _mm256_setr_pd(b.xix[k], b.xiy[k], b.xiz[k], 0.0));
+  }
+}
+FLOWARREST_AVX512_END
+#endif
+
+// Before the first batch: clears the sums that scatter_results() adds to.
+// (PackedSpheres::pack() clears the packed ones.)
+inline void clear_force_sums([[maybe_unused]] Particles& p) {
+#ifndef FLOWARREST_AVX512_LANES
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.force[i].setZero();
+    p.torque[i].setZero();
+  }
+#endif
+}
+
+// After the last batch: the particles' force and torque are the sums.
+inline void finish_force_sums([[maybe_unused]] const PackedSpheres& packed,
+                              [[maybe_unused]] Particles& p) {
+#ifdef FLOWARREST_AVX512_LANES
+  packed.unpack_sums(p);
+#endif
+}
+
+inline void scatter_results(const ContactBatch& b, [[maybe_unused]] Particles& p,
+                            [[maybe_unused]] PackedSpheres& packed, std::vector<Vec3>& springs) {
+#ifdef FLOWARREST_AVX512_LANES
+  scatter_results_avx512(b, packed, springs);
+#else
+  scatter_results_scalar(b, p, springs);
+#endif
+}
+
+}  // namespace flowarrest::detail

@@ -1,0 +1,116 @@
+// Stage 1 of the force loop (contact/pair_forces.hpp): the distance test of the contact
+// candidates [start, end), appending the touching ones to the batch's lanes and erasing the
+// springs of the others (LAMMPS erases a pair's history when it is apart). The caller keeps
+// end - start within the batch's free lanes.
+//
+// Two versions with the same results, bit for bit (tests/unit/force_loop_stages_test.cpp):
+// - scalar: one candidate at a time, without branching (whether a pair touches is unpredictable
+//   in a dense packing): every lane is written and kept by advancing the count;
+// - AVX-512, when the compiler targets it (the default build targets the build machine):
+//   eight candidates at a time, each sphere's (x, y, z, R) in one load, the touching lanes
+//   stored with compress, one store per field for eight candidates where the scalar loop stores
+//   every field of every candidate. (Gathering the coordinates instead was slower.)
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "contact/avx512_lanes.hpp"
+#include "contact/contact_batch.hpp"
+#include "contact/contact_geometry.hpp"
+#include "contact/packed_spheres.hpp"
+#include "core/types.hpp"
+#include "neighbor/candidate_pairs.hpp"
+#include "neighbor/pair_list.hpp"
+#include "particles/particles.hpp"
+
+namespace flowarrest::detail {
+
+inline void select_touching_scalar(const Particles& p, const CandidatePairs& candidates,
+                                   const std::array<Vec3, image_codes>& shifts, std::size_t start,
+                                   std::size_t end, std::vector<Vec3>& springs, ContactBatch& b) {
+  const Vec3* const position = p.position.data();
+  const double* const radius = p.radius.data();
+  std::size_t k = b.size, apart = 0;
+  for (std::size_t c = start; c < end; ++c) {
+    const std::uint32_t i = candidates.owner[c], j = candidates.partner[c];
+    const std::uint32_t s = candidates.slot[c];
+    const Vec3 r_ij = position[i] - position[j] - shifts[candidates.image[c]];
+    const double r_sq = squared_length(r_ij);
+    const bool touching = spheres_overlap(r_sq, radius[i], radius[j]);
+    b.i[k] = i, b.j[k] = j, b.slot[k] = s, b.m_eff[k] = candidates.reduced_mass[c];
+    b.rx[k] = r_ij.x(), b.ry[k] = r_ij.y(), b.rz[k] = r_ij.z(), b.r_sq[k] = r_sq;
+    b.apart[apart] = s;
+    k += touching;
+    apart += !touching;
+  }
+  b.size = k;
+  for (std::size_t a = 0; a < apart; ++a) springs[b.apart[a]].setZero();
+}
+
+#ifdef FLOWARREST_AVX512_LANES
+FLOWARREST_AVX512_BEGIN
+inline void select_touching_avx512(const Particles& p, const CandidatePairs& candidates,
+                                   const std::array<Vec3, image_codes>& shifts,
+                                   const PackedSpheres& packed, std::size_t start, std::size_t end,
+                                   std::vector<Vec3>& springs, ContactBatch& b) {
+  const double* const xyzr = PackedSpheres::numbers(packed.position);
+  const std::uint32_t* const owner = candidates.owner.data();
+  const std::uint32_t* const partner = candidates.partner.data();
+  const std::uint32_t* const slot = candidates.slot.data();
+  const std::uint32_t* const image = candidates.image.data();
+  std::size_t k = b.size, apart = 0;
+  std::size_t c = start;
+  for (; c + 8 <= end; c += 8) {
+    // Record l: (r_i - r_j - shift, R_i + R_j) of candidate c + l, in the scalar version's order
+    // of operations.
+    __m256d record[8];
+    for (int l = 0; l < 8; ++l) {
+      const __m256d ri = _mm256_load_pd(xyzr + 4 * std::size_t(owner[c + l]));
+      const __m256d rj = _mm256_load_pd(xyzr + 4 * std::size_t(partner[c + l]));
+      const __m256d shift = _mm256_load_pd(packed.shift + 4 * image[c + l]);
+      record[l] = _mm256_sub_pd(_mm256_mask_add_pd(_mm256_sub_pd(ri, rj), 0x8, ri, rj), shift);
+    }
+    const Lanes4 r = transpose_8x4(record);  // r.d: contact distance R_i + R_j
+    // squared_length() (contact/contact_geometry.hpp), lane by lane.
+    const __m512d r_sq =
+        _mm512_fmadd_pd(r.a, r.a, _mm512_fmadd_pd(r.c, r.c, _mm512_mul_pd(r.b, r.b)));
+    const __mmask8 touching = _mm512_cmp_pd_mask(r_sq, _mm512_mul_pd(r.d, r.d), _CMP_LT_OQ);
+    const __mmask8 not_touching = static_cast<__mmask8>(~touching);
+    auto keep_indices = [c](std::uint32_t* lanes, const std::uint32_t* from, __mmask8 mask) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(from + c));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes), _mm256_maskz_compress_epi32(mask, v));
+    };
+    auto keep = [touching](double* lanes, __m512d v) {
+      _mm512_storeu_pd(lanes, _mm512_maskz_compress_pd(touching, v));
+    };
+    keep_indices(b.i + k, owner, touching);
+    keep_indices(b.j + k, partner, touching);
+    keep_indices(b.slot + k, slot, touching);
+    keep_indices(b.apart + apart, slot, not_touching);
+    keep(b.m_eff + k, _mm512_loadu_pd(candidates.reduced_mass.data() + c));
+    keep(b.rx + k, r.a), keep(b.ry + k, r.b), keep(b.rz + k, r.c), keep(b.r_sq + k, r_sq);
+    k += static_cast<std::size_t>(__builtin_popcount(touching));
+    apart += static_cast<std::size_t>(__builtin_popcount(not_touching));
+  }
+  b.size = k;
+  for (std::size_t a = 0; a < apart; ++a) springs[b.apart[a]].setZero();
+  // The last few candidates one at a time.
+  if (c < end) select_touching_scalar(p, candidates, shifts, c, end, springs, b);
+}
+FLOWARREST_AVX512_END
+#endif
+
+inline void select_touching(const Particles& p, const CandidatePairs& candidates,
+                            const std::array<Vec3, image_codes>& shifts,
+                            [[maybe_unused]] const PackedSpheres& packed, std::size_t start,
+                            std::size_t end, std::vector<Vec3>& springs, ContactBatch& b) {
+#ifdef FLOWARREST_AVX512_LANES
+  select_touching_avx512(p, candidates, shifts, packed, start, end, springs, b);
+#else
+  select_touching_scalar(p, candidates, shifts, start, end, springs, b);
+#endif
+}
+
+}  // namespace flowarrest::detail
