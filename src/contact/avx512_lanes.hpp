@@ -1,6 +1,7 @@
 // AVX-512 helpers of the force loop's vectorised stages (contact/select_touching.hpp,
-// contact/gather_inputs.hpp): eight pairs' four-number records, computed in 256-bit vectors, are
-// turned into four 512-bit vectors of eight lanes, one per component, in pair order, and back.
+// contact/gather_inputs.hpp, contact/scatter_results.hpp): eight pairs' four-number records,
+// computed in 256-bit vectors, are turned into four 512-bit vectors of eight lanes, one per
+// component, in pair order, and back.
 #pragma once
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)

@@ -10,9 +10,10 @@ namespace flowarrest::detail {
 
 struct ContactBatch {
   static constexpr std::size_t capacity = 512;  // touching pairs per batch
-  // Each array has room for capacity + 8 entries: the vectorised selection stores eight lanes at
-  // a time past the last one kept; and the arrays, not 4 KiB apart, do not all map to the same
-  // first-level cache sets (a lane's loads would evict each other).
+  // Each array is padded by a cache line: arrays exactly 4 KiB apart would all map to the same
+  // first-level cache sets, and a lane's loads would evict each other. (The vectorised selection
+  // stores eight lanes at a time, some past the last one kept, but never past `capacity`: its
+  // caller gives it no more candidates than there are free lanes.)
   static constexpr std::size_t stride = capacity + 8;
   std::size_t size = 0;
   // Filled by the selection stage.

@@ -2,11 +2,12 @@
 // contact model into the batch's lanes: radii, relative velocity, the spins' sum
 // R_i omega_i + R_j omega_j and the spring.
 //
-// Two versions with the same results, bit for bit (tests/unit/force_loop_stages_test.cpp): scalar,
-// and AVX-512 (when the compiler targets it), which loads each sphere's velocity and spin with
-// its radius in one load each (contact/packed_spheres.hpp) and stores eight lanes of a field at
-// once. A non-null `affine` (the cell's velocity gradient L: contacts then see the affine flow
-// L r_ij on top of the peculiar velocities, see SimulationSpec) takes the scalar version.
+// Two versions with the same results, bit for bit (tests/unit/pair_forces_test.cpp): scalar,
+// and AVX-512 (when the compiler targets it), which loads each sphere's velocity and spin as one
+// vector each, computes a pair's inputs as two four-number records (the radii in the fourth
+// numbers), and stores eight lanes of a field at once after a transpose. A non-null `affine` (the
+// cell's velocity gradient L: contacts then see the affine flow L r_ij on top of the peculiar
+// velocities, see SimulationSpec) takes the scalar version.
 #pragma once
 
 #include <cstddef>
@@ -15,7 +16,6 @@
 #include "contact/avx512_lanes.hpp"
 #include "contact/contact_batch.hpp"
 #include "contact/contact_geometry.hpp"
-#include "contact/packed_spheres.hpp"
 #include "core/types.hpp"
 #include "particles/particles.hpp"
 
@@ -41,25 +41,29 @@ inline void gather_inputs_scalar(ContactBatch& b, const Particles& p,
 
 #ifdef FLOWARREST_AVX512_LANES
 FLOWARREST_AVX512_BEGIN
-inline void gather_inputs_avx512(ContactBatch& b, const Particles& p, const PackedSpheres& packed,
+inline void gather_inputs_avx512(ContactBatch& b, const Particles& p,
                                  const std::vector<Vec3>& springs) {
-  const double* const velocity = PackedSpheres::numbers(packed.velocity);
-  const double* const omega = PackedSpheres::numbers(packed.omega);
+  const double* const velocity = p.velocity.data()->data();
+  const double* const omega = p.omega.data()->data();
+  const double* const radius = p.radius.data();
   const double* const spring = springs.data()->data();
   std::size_t k = 0;
   for (; k + 8 <= b.size; k += 8) {
     __m256d relative[8], spin[8], xi[8];
     for (int l = 0; l < 8; ++l) {
-      const std::size_t i = 4 * std::size_t(b.i[k + l]), j = 4 * std::size_t(b.j[k + l]);
-      const __m256d vi = _mm256_load_pd(velocity + i), vj = _mm256_load_pd(velocity + j);
-      const __m256d wi = _mm256_load_pd(omega + i), wj = _mm256_load_pd(omega + j);
+      const std::size_t i = b.i[k + l], j = b.j[k + l];
+      // Vectors of three numbers: the masked fourth is not read, so the last sphere's load stays
+      // in bounds.
+      const __m256d vi = _mm256_maskz_loadu_pd(0x7, velocity + 3 * i);
+      const __m256d vj = _mm256_maskz_loadu_pd(0x7, velocity + 3 * j);
+      const __m256d wi = _mm256_maskz_loadu_pd(0x7, omega + 3 * i);
+      const __m256d wj = _mm256_maskz_loadu_pd(0x7, omega + 3 * j);
+      const __m256d radius_i = _mm256_broadcast_sd(radius + i);
+      const __m256d radius_j = _mm256_broadcast_sd(radius + j);
       // (v_i - v_j, R_i) and (spin_sum(), R_j).
-      relative[l] = _mm256_mask_blend_pd(0x8, _mm256_sub_pd(vi, vj), vi);
-      const __m256d radius_i = _mm256_permute4x64_pd(wi, 0xff);
-      const __m256d radius_j = _mm256_permute4x64_pd(wj, 0xff);
-      spin[l] =
-          _mm256_mask_blend_pd(0x8, _mm256_fmadd_pd(radius_j, wj, _mm256_mul_pd(radius_i, wi)), wj);
-      // Three numbers: the masked lane is not read, so the last spring's load stays in bounds.
+      relative[l] = _mm256_mask_blend_pd(0x8, _mm256_sub_pd(vi, vj), radius_i);
+      spin[l] = _mm256_mask_blend_pd(
+          0x8, _mm256_fmadd_pd(radius_j, wj, _mm256_mul_pd(radius_i, wi)), radius_j);
       xi[l] = _mm256_maskz_loadu_pd(0x7, spring + 3 * std::size_t(b.slot[k + l]));
     }
     const Lanes4 v = transpose_8x4(relative), s = transpose_8x4(spin), x = transpose_8x4(xi);
@@ -75,11 +79,10 @@ inline void gather_inputs_avx512(ContactBatch& b, const Particles& p, const Pack
 FLOWARREST_AVX512_END
 #endif
 
-inline void gather_inputs(ContactBatch& b, const Particles& p,
-                          [[maybe_unused]] const PackedSpheres& packed,
-                          const std::vector<Vec3>& springs, const Mat3* affine) {
+inline void gather_inputs(ContactBatch& b, const Particles& p, const std::vector<Vec3>& springs,
+                          const Mat3* affine) {
 #ifdef FLOWARREST_AVX512_LANES
-  if (!affine) return gather_inputs_avx512(b, p, packed, springs);
+  if (!affine) return gather_inputs_avx512(b, p, springs);
 #endif
   gather_inputs_scalar(b, p, springs, affine);
 }

@@ -37,11 +37,6 @@ struct HookeHistory {
   // LAMMPS' limit_damping: a normal force that damping would make attractive is set to zero.
   bool limit_damping = false;
 
-  // Whether the pair is in contact at squared distance r_sq.
-  static bool touching(double r_sq, double radius_i, double radius_j) {
-    return spheres_overlap(r_sq, radius_i, radius_j);
-  }
-
   // Force for a touching pair. With update_history false the spring xi is read but not advanced
   // (LAMMPS' setup force evaluation at step 0 works so). Written without branches (the Coulomb
   // cap and limit_damping are selects) so that a loop over contacts vectorises

@@ -1,8 +1,9 @@
-// The particles' state that the force loop's AVX-512 stages load, packed four numbers per
-// particle so that one 256-bit load brings what a pair needs of a sphere: (x, y, z, R),
-// (v_x, v_y, v_z, R), (omega_x, omega_y, omega_z, R); the image shifts as (x, y, z, 0); and
-// the force and torque sums the same way. Packed once per force evaluation (a pass over the
-// particles), read some six times per sphere. Builds without those stages leave it empty.
+// The particles' state that the force loop's AVX-512 selection loads, packed four numbers per
+// particle so that one 256-bit load brings what a pair needs of a sphere: (x, y, z, R), and the
+// image shifts as (x, y, z, 0); and the scatter's force and torque sums the same way. Packed once
+// per force evaluation (a pass over the particles), read some seven times per sphere. (The
+// gather loads velocities and spins as they are: packing them cost more than it saved.) Builds
+// without those stages leave it empty.
 #pragma once
 
 #include <array>
@@ -23,8 +24,8 @@ struct PackedSpheres {
     double v[4];
   };
   using Array = std::vector<Quad>;
-  Array position, velocity, omega;  // the fourth number is the radius
-  Array force, torque;              // the fourth number is unused
+  Array position;       // the fourth number is the radius
+  Array force, torque;  // the fourth number is unused
   // The numbers of an array, four per particle.
   static const double* numbers(const Array& a) { return a.data()->v; }
   static double* numbers(Array& a) { return a.data()->v; }
@@ -35,12 +36,11 @@ struct PackedSpheres {
             [[maybe_unused]] const std::array<Vec3, image_codes>& shifts) {
 #ifdef FLOWARREST_AVX512_LANES
     const std::size_t n = p.size();
-    position.resize(n), velocity.resize(n), omega.resize(n);
+    position.resize(n);
     force.assign(n, Quad{}), torque.assign(n, Quad{});
     for (std::size_t i = 0; i < n; ++i) {
-      put(position, i, p.position[i], p.radius[i]);
-      put(velocity, i, p.velocity[i], p.radius[i]);
-      put(omega, i, p.omega[i], p.radius[i]);
+      const Vec3& r = p.position[i];
+      position[i] = Quad{{r.x(), r.y(), r.z(), p.radius[i]}};
     }
     for (int c = 0; c < image_codes; ++c) {
       shift[4 * c] = shifts[c].x(), shift[4 * c + 1] = shifts[c].y();
@@ -55,11 +55,6 @@ struct PackedSpheres {
       p.force[i] = Vec3(force[i].v[0], force[i].v[1], force[i].v[2]);
       p.torque[i] = Vec3(torque[i].v[0], torque[i].v[1], torque[i].v[2]);
     }
-  }
-
- private:
-  static void put(Array& to, std::size_t i, const Vec3& v, double radius) {
-    to[i] = Quad{{v.x(), v.y(), v.z(), radius}};
   }
 };
 

@@ -53,9 +53,8 @@ struct BatchSums {
 // peculiar velocities (see SimulationSpec).
 template <bool UpdateHistory, class Model>
 void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
-                    const PackedSpheres& packed, const std::vector<Vec3>& xi, double dt,
-                    const Mat3* affine, BatchSums& sums) {
-  gather_inputs(b, p, packed, xi, affine);
+                    const std::vector<Vec3>& xi, double dt, const Mat3* affine, BatchSums& sums) {
+  gather_inputs(b, p, xi, affine);
   const std::size_t size = b.size;
   // The model over the lanes: no reductions here, so that the loop vectorises as it is.
   for (std::size_t k = 0; k < size; ++k) {
@@ -131,11 +130,9 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
       next = end;
     }
     if (update_history) {
-      detail::evaluate_batch<true>(model, batch, p, packed, springs, dt, affine_gradient,
-                                   batch_sums);
+      detail::evaluate_batch<true>(model, batch, p, springs, dt, affine_gradient, batch_sums);
     } else {
-      detail::evaluate_batch<false>(model, batch, p, packed, springs, dt, affine_gradient,
-                                    batch_sums);
+      detail::evaluate_batch<false>(model, batch, p, springs, dt, affine_gradient, batch_sums);
     }
     detail::scatter_results(batch, p, packed, springs);
     contacts += batch.size;

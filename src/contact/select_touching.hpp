@@ -3,7 +3,7 @@
 // springs of the others (LAMMPS erases a pair's history when it is apart). The caller keeps
 // end - start within the batch's free lanes.
 //
-// Two versions with the same results, bit for bit (tests/unit/force_loop_stages_test.cpp):
+// Two versions with the same results, bit for bit (tests/unit/pair_forces_test.cpp):
 // - scalar: one candidate at a time, without branching (whether a pair touches is unpredictable
 //   in a dense packing): every lane is written and kept by advancing the count;
 // - AVX-512, when the compiler targets it (the default build targets the build machine):

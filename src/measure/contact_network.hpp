@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "box/box.hpp"
+#include "contact/contact_geometry.hpp"
 #include "contact/contact_history.hpp"
 #include "contact/hooke_history.hpp"
 #include "core/errors.hpp"
@@ -94,7 +95,7 @@ void build_contact_network(ContactNetwork& out, const Model& model, const Box& b
       const std::uint32_t b = list.partner[s];
       const Vec3 r_ij = ra - p.position[b] - shifts[list.image[s]];
       const double r_sq = squared_length(r_ij);
-      if (!Model::touching(r_sq, p.radius[a], p.radius[b])) continue;
+      if (!spheres_overlap(r_sq, p.radius[a], p.radius[b])) continue;
       const ContactGeometry g = contact_geometry(
           p, a, b, r_ij, affine_gradient ? Vec3(*affine_gradient * r_ij) : Vec3::Zero());
       Vec3 xi = springs[s];  // a copy: measuring never advances or rescales the stored spring

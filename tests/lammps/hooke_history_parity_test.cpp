@@ -148,7 +148,7 @@ std::size_t contacts_at_coulomb_limit(const Simulation& sim) {
     for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
       const std::uint32_t j = list.partner[k];
       const Vec3 r_ij = p.position[i] - p.position[j] - shifts[list.image[k]];
-      if (!HookeHistory::touching(r_ij.squaredNorm(), p.radius[i], p.radius[j])) continue;
+      if (!spheres_overlap(squared_length(r_ij), p.radius[i], p.radius[j])) continue;
       const Vec3 n = r_ij.normalized();
       const Vec3 v_ij = p.velocity[i] - p.velocity[j];
       const Vec3 w =

@@ -31,7 +31,7 @@ ContactSums reference_forces(const HookeHistory& model, const Box& box, Particle
     for (std::uint32_t s = list.row_start[i]; s < list.row_start[i + 1]; ++s) {
       const std::uint32_t j = list.partner[s];
       const Vec3 r_ij = p.position[i] - p.position[j] - shifts[list.image[s]];
-      if (!HookeHistory::touching(r_ij.squaredNorm(), p.radius[i], p.radius[j])) {
+      if (!spheres_overlap(squared_length(r_ij), p.radius[i], p.radius[j])) {
         xi[s].setZero();
         continue;
       }
@@ -227,7 +227,7 @@ TEST(PairForces, VectorisedStagesEqualTheScalarOnesBitwise) {
       ASSERT_EQ(scalar->r_sq[k], vectorised->r_sq[k]);
     }
     detail::gather_inputs_scalar(*scalar, p, scalar_springs, nullptr);
-    detail::gather_inputs_avx512(*vectorised, p, packed, vectorised_springs);
+    detail::gather_inputs_avx512(*vectorised, p, vectorised_springs);
     for (std::size_t k = 0; k < scalar->size; ++k) {
       ASSERT_EQ(scalar->radius_i[k], vectorised->radius_i[k]);
       ASSERT_EQ(scalar->radius_j[k], vectorised->radius_j[k]);
