@@ -24,20 +24,27 @@ struct PackedSpheres {
     double v[4];
   };
   using Array = std::vector<Quad>;
-  Array position;       // the fourth number is the radius
+  Array position;  // the fourth number is the radius
+  // The scatter's sums, used for systems of up to packed_sums_max_particles spheres (`sums`
+  // says whether they are in use). Measured on the development machine (Zen 5): 2 ns per
+  // particle-step faster than adding into the particles' forces at N = 1e4, but 10-15% slower at
+  // N = 1e5, where clearing and copying them runs out of the caches. The bound lies between.
+  static constexpr std::size_t packed_sums_max_particles = 50000;
+  bool sums = false;
   Array force, torque;  // the fourth number is unused
   // The numbers of an array, four per particle.
   static const double* numbers(const Array& a) { return a.data()->v; }
   static double* numbers(Array& a) { return a.data()->v; }
   alignas(32) double shift[4 * image_codes];
 
-  // Packs the state and clears the sums.
+  // Packs the state and clears the sums, if used.
   void pack([[maybe_unused]] const Particles& p,
             [[maybe_unused]] const std::array<Vec3, image_codes>& shifts) {
 #ifdef FLOWARREST_AVX512_LANES
     const std::size_t n = p.size();
     position.resize(n);
-    force.assign(n, Quad{}), torque.assign(n, Quad{});
+    sums = n <= packed_sums_max_particles;
+    if (sums) force.assign(n, Quad{}), torque.assign(n, Quad{});
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& r = p.position[i];
       position[i] = Quad{{r.x(), r.y(), r.z(), p.radius[i]}};

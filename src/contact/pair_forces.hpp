@@ -115,7 +115,7 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   thread_local detail::ContactBatch batch;
   thread_local detail::PackedSpheres packed;
   packed.pack(p, shifts);
-  detail::clear_force_sums(p);
+  detail::clear_force_sums(packed, p);
   constexpr std::size_t capacity = detail::ContactBatch::capacity;
   detail::BatchSums batch_sums;
   std::size_t contacts = 0;

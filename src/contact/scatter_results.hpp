@@ -2,10 +2,11 @@
 // torques to both spheres, in lane order, and stores its spring back.
 //
 // Two versions with the same results, bit for bit (tests/unit/pair_forces_test.cpp): scalar,
-// into the particles' force and torque; and AVX-512 (when the compiler targets it), into the
-// packed four-number accumulators of contact/packed_spheres.hpp, one 256-bit load, add and store
-// per sphere and vector, the lanes turned back into per-pair records eight at a time. The sums
-// are the same additions in the same order either way.
+// into the particles' force and torque; and AVX-512 (when the compiler targets it and the system
+// is small enough, see PackedSpheres::sums), into the packed four-number accumulators of
+// contact/packed_spheres.hpp, one 256-bit load, add and store per sphere and vector, the lanes
+// turned back into per-pair records eight at a time. The sums are the same additions in the same
+// order either way.
 #pragma once
 
 #include <cstddef>
@@ -79,32 +80,27 @@ inline void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
 FLOWARREST_AVX512_END
 #endif
 
-// Before the first batch: clears the sums that scatter_results() adds to.
-// (PackedSpheres::pack() clears the packed ones.)
-inline void clear_force_sums([[maybe_unused]] Particles& p) {
-#ifndef FLOWARREST_AVX512_LANES
+// Before the first batch, after PackedSpheres::pack() (which clears the packed sums): clears the
+// sums that scatter_results() adds to.
+inline void clear_force_sums(const PackedSpheres& packed, Particles& p) {
+  if (packed.sums) return;
   for (std::size_t i = 0; i < p.size(); ++i) {
     p.force[i].setZero();
     p.torque[i].setZero();
   }
-#endif
 }
 
 // After the last batch: the particles' force and torque are the sums.
-inline void finish_force_sums([[maybe_unused]] const PackedSpheres& packed,
-                              [[maybe_unused]] Particles& p) {
-#ifdef FLOWARREST_AVX512_LANES
-  packed.unpack_sums(p);
-#endif
+inline void finish_force_sums(const PackedSpheres& packed, Particles& p) {
+  if (packed.sums) packed.unpack_sums(p);
 }
 
-inline void scatter_results(const ContactBatch& b, [[maybe_unused]] Particles& p,
-                            [[maybe_unused]] PackedSpheres& packed, std::vector<Vec3>& springs) {
+inline void scatter_results(const ContactBatch& b, Particles& p, PackedSpheres& packed,
+                            std::vector<Vec3>& springs) {
 #ifdef FLOWARREST_AVX512_LANES
-  scatter_results_avx512(b, packed, springs);
-#else
-  scatter_results_scalar(b, p, springs);
+  if (packed.sums) return scatter_results_avx512(b, packed, springs);
 #endif
+  scatter_results_scalar(b, p, springs);
 }
 
 }  // namespace flowarrest::detail

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <utility>
 
@@ -119,6 +120,35 @@ TEST(PairForces, BatchedLoopEqualsPairByPairLoopWhileContactsFormAndBreak) {
   }
   EXPECT_GT(formed, 100u);
   EXPECT_GT(broken, 100u) << "contacts must break for the erasure to be tested";
+}
+
+// Above PackedSpheres::packed_sums_max_particles the scatter adds into the particles' forces
+// instead of packed sums (contact/scatter_results.hpp): the same forces, evaluation after
+// evaluation (the second fails if the forces are not cleared in between).
+TEST(PairForces, LargeSystemsAddIntoTheParticlesForces) {
+  test::Random random(19);
+  const std::size_t n = detail::PackedSpheres::packed_sums_max_particles + 5000;
+  const double side = std::cbrt(static_cast<double>(n) * 0.5236 / 0.62);
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(side, side, side), 0.3 * side, 0.0, 0.0);
+  Particles batched = random_packing(box, n, random);
+  NeighborList neighbors(0.3);
+  neighbors.build(box, batched);
+  const PairList& list = neighbors.pairs();
+  HookeHistory model;
+  ContactHistory history;
+  history.slots().assign(list.pairs(), Vec3::Zero());
+  std::vector<Vec3> reference_springs = history.slots();
+  Particles reference = batched;
+  for (int step = 0; step < 2; ++step) {
+    const ContactSums a = compute_pair_forces(model, box, batched, list, history, true, 0.02);
+    const ContactSums b =
+        reference_forces(model, box, reference, list, reference_springs, true, 0.02);
+    ASSERT_EQ(a.contacts, b.contacts);
+    ASSERT_GT(a.contacts, n);
+    EXPECT_LT(relative_difference(batched.force, reference.force), 1e-12) << "step " << step;
+    EXPECT_LT(relative_difference(batched.torque, reference.torque), 1e-12) << "step " << step;
+    EXPECT_LT(relative_difference(history.slots(), reference_springs), 1e-12) << "step " << step;
+  }
 }
 
 // Testing only the candidates must give the forces of testing every listed pair, bitwise, also
