@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "core/errors.hpp"
-#include "io/checkpoint.hpp"
 #include "io/config.hpp"
 #include "progress.hpp"
+#include "run/checkpoint.hpp"
 #include "run/protocol.hpp"
 #include "run/run_directory.hpp"
 

@@ -9,7 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   openmpi-bin libopenmpi-dev
   lammps
-  python3-numpy python3-matplotlib
+  python3-numpy python3-matplotlib python3-scipy python3-pandas python3-statsmodels
 )
 
 sudo=""

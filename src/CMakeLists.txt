@@ -21,7 +21,7 @@ add_library(flowarrest_engine
   io/lammps_data.cpp
   run/simulation.cpp
   run/compaction.cpp
-  io/config.cpp io/timeseries.cpp io/snapshot_dump.cpp io/checkpoint.cpp run/protocol.cpp run/run_directory.cpp run/summary.cpp
+  io/config.cpp run/timeseries.cpp io/snapshot_dump.cpp run/checkpoint.cpp run/protocol.cpp run/run_directory.cpp run/summary.cpp
 )
 target_include_directories(flowarrest_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flowarrest_engine PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

@@ -123,7 +123,7 @@ class StressControlledIntegrator {
   // act or the rotational kinetic stress is off, up to the integration error.
   double conserved_quantity(const Box& box, const Particles& p, double potential_energy) const;
 
-  // The integrator's dynamic state, for checkpoints (io/checkpoint.hpp): restore() of a
+  // The integrator's dynamic state, for checkpoints (run/checkpoint.hpp): restore() of a
   // snapshot() on an integrator made with the same spec and dt continues bitwise as the original.
   struct Snapshot {
     std::uint64_t particles = 0;

@@ -59,7 +59,7 @@ class NeighborList {
     return staleness(box, particles).list;
   }
 
-  // Everything the list's future depends on, for checkpoints (io/checkpoint.hpp): the pairs of
+  // Everything the list's future depends on, for checkpoints (run/checkpoint.hpp): the pairs of
   // the last build and the fractional positions and cell it was built at. restore() of a
   // snapshot() gives a list that decides and builds exactly as the original would have (its
   // candidates are chosen afresh, which changes when they are chosen again but no result).

@@ -13,7 +13,7 @@
 //   dir.finish(protocol, why);
 //
 // Resuming from a checkpoint gives bitwise the rows, snapshots and final state of the run that
-// was not interrupted: the checkpoint holds everything the future depends on (io/checkpoint.hpp),
+// was not interrupted: the checkpoint holds everything the future depends on (run/checkpoint.hpp),
 // and no output changes the state (the contact network of a row is measured on copies).
 #pragma once
 
@@ -22,9 +22,9 @@
 #include <functional>
 #include <initializer_list>
 
-#include "io/checkpoint.hpp"
 #include "io/config.hpp"
 #include "measure/contact_network.hpp"
+#include "run/checkpoint.hpp"
 #include "run/protocol_types.hpp"
 #include "run/simulation.hpp"
 

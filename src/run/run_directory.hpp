@@ -1,8 +1,8 @@
 // The output directory of one run, as a protocol observer:
 //   config.toml        the full config (every key), as run
-//   timeseries.csv     one row per output interval (io/timeseries.hpp)
+//   timeseries.csv     one row per output interval (run/timeseries.hpp)
 //   snapshots/         particles.STEP.dump and contacts.STEP.dump (io/snapshot_dump.hpp)
-//   checkpoint.bin     the last checkpoint (io/checkpoint.hpp), replaced atomically
+//   checkpoint.bin     the last checkpoint (run/checkpoint.hpp), replaced atomically
 //   final.data         the final state as a LAMMPS data file
 //   summary.json       outcome, t_c, state at arrest or late-time means, cost (run/summary.hpp)
 // Every file but timeseries.csv (appended, and cut back to the checkpoint's length on resume) is
@@ -13,8 +13,8 @@
 #include <optional>
 #include <string>
 
-#include "io/timeseries.hpp"
 #include "run/protocol.hpp"
+#include "run/timeseries.hpp"
 
 namespace flowarrest {
 

@@ -83,7 +83,7 @@ class Simulation {
   double conserved_quantity() const;
 
   // Everything besides the State and the spec that the run's future depends on, for checkpoints
-  // (io/checkpoint.hpp): the neighbour list as built, the tangential springs (one per listed
+  // (run/checkpoint.hpp): the neighbour list as built, the tangential springs (one per listed
   // pair), the force sums of the last step (the next cell kick uses their virial), the sort
   // schedule, the flips and the cell integrator's state. A Simulation made from the same State
   // and spec and given restore(internals()) continues bitwise as the original would have.

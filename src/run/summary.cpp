@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "io/checkpoint.hpp"
 #include "measure/strain_rate.hpp"
+#include "run/checkpoint.hpp"
 
 #ifndef FLOWARREST_VERSION
 #define FLOWARREST_VERSION "unknown"

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/timeseries.hpp"
 #include "run/protocol.hpp"
+#include "run/timeseries.hpp"
 
 namespace flowarrest {
 

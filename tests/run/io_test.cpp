@@ -7,9 +7,9 @@
 #include <string>
 
 #include "core/errors.hpp"
-#include "io/checkpoint.hpp"
+#include "run/checkpoint.hpp"
 #include "io/snapshot_dump.hpp"
-#include "io/timeseries.hpp"
+#include "run/timeseries.hpp"
 #include "run/protocol.hpp"
 #include "run_test_helpers.hpp"
 

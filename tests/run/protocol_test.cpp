@@ -9,7 +9,7 @@
 #include <chrono>
 #include <iostream>
 
-#include "io/timeseries.hpp"
+#include "run/timeseries.hpp"
 #include "measure/packing.hpp"
 #include "run/run_directory.hpp"
 #include "run_test_helpers.hpp"

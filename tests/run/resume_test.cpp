@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "io/checkpoint.hpp"
+#include "run/checkpoint.hpp"
 #include "io/config.hpp"
 #include "run/protocol.hpp"
 #include "run/run_directory.hpp"

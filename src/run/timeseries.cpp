@@ -1,4 +1,4 @@
-#include "io/timeseries.hpp"
+#include "run/timeseries.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>

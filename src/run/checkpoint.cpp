@@ -1,4 +1,4 @@
-#include "io/checkpoint.hpp"
+#include "run/checkpoint.hpp"
 
 #include <fmt/format.h>
 
