@@ -8,6 +8,7 @@
 
 #include "core/errors.hpp"
 #include "demo_command.hpp"
+#include "ensemble_command.hpp"
 #include "plot_command.hpp"
 #include "run_command.hpp"
 
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "flowarrest 0.1.0");
   flowarrest::app::add_run_commands(app);
+  flowarrest::app::add_ensemble_commands(app);
   flowarrest::app::add_plot_command(app);
   flowarrest::app::add_demo_command(app);
   try {

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -16,40 +15,14 @@
 #include "run/checkpoint.hpp"
 #include "run/protocol.hpp"
 #include "run/run_directory.hpp"
+#include "run/run_job.hpp"
+#include "signals.hpp"
 
 namespace flowarrest::app {
 namespace {
 
 // Exit status after a checkpoint and a stop that was asked for (EX_TEMPFAIL: try again).
 constexpr int exit_stopped = 75;
-
-volatile std::sig_atomic_t g_signal = 0;
-
-extern "C" void on_signal(int signal) {
-  g_signal = signal;
-}
-
-// SIGINT and SIGTERM ask the run to checkpoint and stop; a second one kills (SA_RESETHAND).
-class SignalGuard {
- public:
-  SignalGuard() {
-    g_signal = 0;
-    struct sigaction action {};
-    action.sa_handler = on_signal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~SignalGuard() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-
- private:
-  struct sigaction old_int_ {};
-  struct sigaction old_term_ {};
-};
 
 struct ExecuteOptions {
   bool quiet = false;
@@ -86,35 +59,39 @@ void add_execute_options(CLI::App* command, ExecuteOptions& o) {
       ->check(CLI::PositiveNumber);
 }
 
-void execute(Protocol& protocol, RunDirectory& dir, const ExecuteOptions& o) {
+// Runs a job (start_job or resume_job) with a progress display, SIGINT/SIGTERM and the options'
+// stops, and reports how it ended.
+void execute(const ExecuteOptions& o,
+             const std::function<JobResult(ProtocolObserver*, const StopRequest&)>& job) {
   Progress progress(o.quiet, o.progress_interval);
   const auto start = std::chrono::steady_clock::now();
-  bool asked = false;
-  const auto stop = [&] {
-    if (g_signal != 0) return true;
-    if (o.stop_at_step > 0 && protocol.step() >= o.stop_at_step) return asked = true;
-    if (o.wall_limit > 0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >=
-            o.wall_limit) {
-      return asked = true;
-    }
-    return false;
+  double t_end = 0.0;
+  std::uint64_t step_end = 0;
+  const StopRequest stop = [&](const Protocol& protocol) {
+    t_end = protocol.time();
+    step_end = protocol.step();
+    if (received_signal() != 0) return true;
+    if (o.stop_at_step > 0 && protocol.step() >= o.stop_at_step) return true;
+    return o.wall_limit > 0 &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >=
+               o.wall_limit;
   };
-  StopReason reason;
+  JobResult result;
   {
     SignalGuard guard;
-    reason = protocol.run({&dir, &progress}, stop);
+    result = job(&progress, stop);
     progress.finish();
   }
-  const nlohmann::json summary = dir.finish(protocol, reason);
-  if (reason == StopReason::interrupted) {
-    const int signal = static_cast<int>(g_signal);
+  const nlohmann::json& summary = result.summary;
+  const std::string& dir = result.path;
+  if (result.reason == StopReason::interrupted) {
+    const int signal = received_signal();
     if (!o.quiet) {
       fmt::print(stderr,
                  "flowarrest: {} at step {} (t = {:.6g}); checkpoint written. Continue with: "
                  "flowarrest resume {}\n",
                  signal ? fmt::format("stopped by signal {}", signal) : std::string("stopped"),
-                 protocol.step(), protocol.time(), dir.path());
+                 step_end, t_end, dir);
     }
     throw CLI::RuntimeError(signal ? 128 + signal : exit_stopped);
   }
@@ -126,9 +103,11 @@ void execute(Protocol& protocol, RunDirectory& dir, const ExecuteOptions& o) {
                           a["t_c"].get<double>(), a["crossing_interval"][0].get<double>(),
                           a["crossing_interval"][1].get<double>());
     }
+    if (!a["t_stop"].is_null())
+      what += fmt::format(", stopped at t_stop = {:.6g}", a["t_stop"].get<double>());
     const auto& perf = summary["performance"];
-    fmt::print("{}: {} at t = {:.6g}; {:.1f} s, {:.1f} ns per particle-step\n", dir.path(), what,
-               protocol.time(), perf["wall_seconds"].get<double>(),
+    fmt::print("{}: {} at t = {:.6g}; {:.1f} s, {:.1f} ns per particle-step\n", dir, what,
+               summary["t"].get<double>(), perf["wall_seconds"].get<double>(),
                perf["ns_per_particle_step"].get<double>());
   }
 }
@@ -142,10 +121,9 @@ void run(const RunOptions& o) {
   for (const std::string& s : o.sets) apply_override(config, s);
   validate(config);
   const std::string out = o.out.empty() ? default_out(o.config) : o.out;
-  RunDirectory::check_new(out, o.force);
-  Protocol protocol(config);  // the initial state: bad input fails here, before any file is written
-  RunDirectory dir = RunDirectory::create(out, config, o.force);
-  execute(protocol, dir, o.execute);
+  execute(o.execute, [&](ProtocolObserver* progress, const StopRequest& stop) {
+    return start_job(config, out, o.force, progress, stop);
+  });
 }
 
 void resume(const ResumeOptions& o) {
@@ -154,22 +132,18 @@ void resume(const ResumeOptions& o) {
     throw InputError("resume", o.dir, "holds no checkpoint.bin (not a run directory?)");
   }
   Checkpoint checkpoint = read_checkpoint(path);
-  RunConfig config = parse_config(checkpoint.config_toml, path + " (config)");
-  std::set<std::string> resumable;
-  for (const ConfigKeyInfo& k : config_keys()) {
-    if (k.resume_override) resumable.insert(k.key);
-  }
-  for (const std::string& s : o.sets) apply_override(config, s, resumable);
-  validate(config, /*check_files=*/false);
-  if (config.steps_of(config.run.t_max) < checkpoint.state.step) {
-    throw InputError(
-        "run.t_max", fmt::format("{}", config.run.t_max),
-        fmt::format("is before the checkpoint (t = {})",
-                    static_cast<double>(checkpoint.state.step) * config.integration.dt));
-  }
-  RunDirectory dir = RunDirectory::reopen(o.dir, checkpoint.timeseries_bytes);
-  Protocol protocol(config, std::move(checkpoint));
-  execute(protocol, dir, o.execute);
+  // The run directory's config.toml, as the person may have edited it, with the --set changes:
+  // only the resumable keys may differ from the checkpoint's.
+  const std::string toml = (std::filesystem::path(o.dir) / "config.toml").string();
+  RunConfig wanted = std::filesystem::exists(toml)
+                         ? read_config_file(toml)
+                         : parse_config(checkpoint.config_toml, path + " (config)");
+  const std::set<std::string> resumable = resumable_keys();
+  for (const std::string& s : o.sets) apply_override(wanted, s, resumable);
+  const RunConfig config = resume_config(checkpoint, wanted, toml);
+  execute(o.execute, [&](ProtocolObserver* progress, const StopRequest& stop) {
+    return resume_job(config, std::move(checkpoint), o.dir, progress, stop);
+  });
 }
 
 void print_config(bool markdown) {

@@ -3,6 +3,7 @@ add_library(flowarrest_engine
   particles/particles.cpp
   particles/initial_state.cpp
   particles/spatial_sort.cpp
+  particles/state_checks.cpp
   neighbor/neighbor_list.cpp
   neighbor/candidate_pairs.cpp
   contact/contact_history.cpp
@@ -16,12 +17,15 @@ add_library(flowarrest_engine
   measure/stress_invariants.cpp
   measure/fabric.cpp
   measure/arrest.cpp
+  measure/net_strain_arrest.cpp
   measure/measurements.cpp
   io/atomic_file.cpp
   io/lammps_data.cpp
   run/simulation.cpp
   run/compaction.cpp
-  io/config.cpp run/timeseries.cpp io/snapshot_dump.cpp run/checkpoint.cpp run/protocol.cpp run/run_directory.cpp run/summary.cpp
+  run/run_files.cpp
+  run/memory_estimate.cpp
+  io/config.cpp run/timeseries.cpp io/snapshot_dump.cpp run/checkpoint.cpp run/protocol.cpp run/run_directory.cpp run/summary.cpp run/run_outcome.cpp run/run_job.cpp run/sweep.cpp run/ensemble.cpp
 )
 target_include_directories(flowarrest_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flowarrest_engine PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

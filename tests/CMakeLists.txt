@@ -17,3 +17,8 @@ add_subdirectory(lammps)
 add_subdirectory(barostat)
 add_subdirectory(measure)
 add_subdirectory(run)
+
+# The Python statistics layer (python/ensemble_stats.py) against values computed in its tests.
+add_test(NAME python.ensemble_stats
+         COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests -v)
+set_tests_properties(python.ensemble_stats PROPERTIES LABELS unit TIMEOUT 120)

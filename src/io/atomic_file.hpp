@@ -8,8 +8,9 @@
 
 namespace flowarrest {
 
-// Calls write(stream) on a temporary file and renames it to path. Throws std::runtime_error
-// (naming the path) if the file cannot be written; the temporary file is then removed.
+// Calls write(stream) on a temporary file (path.tmp.PID) and renames it to path. Throws
+// std::system_error (a std::runtime_error) naming the path and the system's reason (e.g. "No
+// space left on device") if the file cannot be written; the temporary file is then removed.
 void write_file_atomically(const std::string& path,
                            const std::function<void(std::ostream&)>& write);
 

@@ -4,12 +4,14 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
+#include <system_error>
 #include <variant>
 
 #include "core/errors.hpp"
@@ -25,6 +27,9 @@ struct Range {
   double hi = inf;
   bool lo_open = false;
   bool hi_open = false;
+  // Whether inf is a value of the key (cell.flip_tilt = inf: never); for every other key a
+  // non-finite value is refused as such.
+  bool infinity_allowed = false;
 };
 
 using F64 = double* (*)(RunConfig&);
@@ -132,7 +137,7 @@ const std::vector<Key>& table() {
        U64{[](RunConfig& c) { return &c.cell.reference_reset_interval; }}},
       {"cell.flip_tilt", "-",
        "flip (reduce) the cell when a tilt passes this fraction of its length (inf: never)",
-       F64{[](RunConfig& c) { return &c.cell.flip_tilt; }}, Range{0.5, inf}},
+       F64{[](RunConfig& c) { return &c.cell.flip_tilt; }}, Range{0.5, inf, false, false, true}},
       {"cell.rotational_kinetic_stress", "-",
        "include sum I omega omega in the kinetic stress the cell sees (LAMMPS temp/sphere)",
        Flag{[](RunConfig& c) { return &c.cell.rotational_kinetic_stress; }}},
@@ -172,8 +177,31 @@ const std::vector<Key>& table() {
        true},
       {"run.threads", "-", "threads (the engine is serial: 1)",
        U64{[](RunConfig& c) { return &c.run.threads; }}, Range{1, 1}},
+      {"arrest.criterion",
+       "-",
+       "what decides the outcome and run.stop_at_arrest: net_strain (the cell's net deformation "
+       "over arrest.window below arrest.net_threshold; needs no shear drag) or gamma_dot (the "
+       "paper's: an output interval's mean gamma_dot below arrest.threshold, held for "
+       "arrest.hold_time); both arrest times are reported either way (docs/arrest.md)",
+       Text{[](RunConfig& c) { return &c.arrest.criterion; }},
+       Range{},
+       {"net_strain", "gamma_dot"}},
+      {"arrest.window", "tau0",
+       "net-strain criterion: the window over which the cell's net deformation is measured (long "
+       "against the cell's oscillation, ~350 tau0 at omega_g = 0.1)",
+       F64{[](RunConfig& c) { return &c.arrest.window; }}, Range{0, inf, true, true}},
+      {"arrest.net_threshold", "1/tau0",
+       "net-strain criterion: arrested once the net shear rate and |net volumetric rate| of a "
+       "window are both below this; the back-dated arrest time t_stop is where the strain came "
+       "within net_threshold * window of its final value",
+       F64{[](RunConfig& c) { return &c.arrest.net_threshold; }}, Range{0, inf, true, true}},
+      {"arrest.flow_threshold", "1/tau0",
+       "a run that ends unarrested is flowing if the net shear rate of its last window is at "
+       "least this, undecided (creeping too slowly to tell) if below",
+       F64{[](RunConfig& c) { return &c.arrest.flow_threshold; }}, Range{0, inf, true, true}},
       {"arrest.threshold", "1/tau0",
-       "arrest: the first output interval with mean gamma_dot below this",
+       "the paper's criterion: t_c is the end of the first output interval with mean gamma_dot "
+       "below this",
        F64{[](RunConfig& c) { return &c.arrest.threshold; }}, Range{0, inf, true, true}},
       {"arrest.hold_time", "tau0",
        "arrest is confirmed when gamma_dot stays below the threshold this long after t_c (0: "
@@ -294,11 +322,17 @@ void set_key(RunConfig& c, const Key& k, const toml::node& node, const std::stri
   if (auto f = std::get_if<F64>(&k.field)) {
     const auto x = number_of(node);
     if (!x) fail("must be a number");
+    // Before the range, which would call mu_s = inf "negative".
+    if (!std::isfinite(*x) && !(std::isinf(*x) && k.range.infinity_allowed)) {
+      fail("must be finite");
+    }
     if (!in_range(*x, k.range)) fail(range_text(k.range));
     *(*f)(c) = *x;
   } else if (auto u = std::get_if<U64>(&k.field)) {
     const auto x = number_of(node);
-    if (!x || !std::isfinite(*x) || *x != std::floor(*x)) fail("must be an integer");
+    if (!x) fail("must be an integer");
+    if (!std::isfinite(*x)) fail("must be finite");
+    if (*x != std::floor(*x)) fail("must be an integer");
     if (*x < 0 || *x > 1.8e19) fail("must be a non-negative integer");
     if (!in_range(*x, k.range)) fail(range_text(k.range));
     *(*u)(c) = static_cast<std::uint64_t>(*x);
@@ -400,6 +434,20 @@ std::uint64_t RunConfig::steps_of(double interval) const {
   return static_cast<std::uint64_t>(std::llround(interval / integration.dt));
 }
 
+std::string config_value(const RunConfig& config, const std::string& key) {
+  const Key* k = find_key(key);
+  if (!k) throw InputError(key, "", unknown_key_message(key));
+  return value_toml(config, *k);
+}
+
+std::vector<std::string> differing_keys(const RunConfig& a, const RunConfig& b) {
+  std::vector<std::string> out;
+  for (const Key& k : table()) {
+    if (value_toml(a, k) != value_toml(b, k)) out.push_back(k.key);
+  }
+  return out;
+}
+
 std::vector<ConfigKeyInfo> config_keys() {
   const RunConfig defaults;
   std::vector<ConfigKeyInfo> out;
@@ -449,10 +497,30 @@ RunConfig parse_config(std::string_view toml_text, const std::string& source,
 }
 
 RunConfig read_config_file(const std::string& path) {
+  // Checked here rather than by the command line (CLI11's ExistingFile exits with its own status,
+  // 105, not the documented 2 of bad input), and a folder is refused: opening one succeeds on
+  // Linux and reading it gives no text, which would be the defaults.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec) {
+    throw InputError("config file", path,
+                     ec == std::errc::no_such_file_or_directory
+                         ? "no such file"
+                         : "cannot be read: " + ec.message());
+  }
+  if (std::filesystem::is_directory(status)) {
+    throw InputError("config file", path, "is a directory, not a config file");
+  }
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("config file", path, "cannot be read");
+  if (!in) {
+    throw InputError(
+        "config file", path,
+        "cannot be read" + (errno ? ": " + std::generic_category().message(errno) : std::string()));
+  }
   std::ostringstream text;
   text << in.rdbuf();
+  if (in.bad()) throw InputError("config file", path, "cannot be read");
   const std::filesystem::path p = std::filesystem::absolute(path);
   return parse_config(text.str(), path, p.parent_path().string());
 }
@@ -523,6 +591,17 @@ void validate(const RunConfig& c, bool check_files) {
           key, format_double(gamma),
           fmt::format("must be below 2 / integration.dt = {}", format_double(2.0 / dt)));
     }
+  }
+  if (c.arrest.flow_threshold < c.arrest.net_threshold) {
+    throw InputError("arrest.flow_threshold", format_double(c.arrest.flow_threshold),
+                     fmt::format("must be at least arrest.net_threshold = {}",
+                                 format_double(c.arrest.net_threshold)));
+  }
+  if (c.arrest.window < c.run.output_interval) {
+    throw InputError("arrest.window", format_double(c.arrest.window),
+                     fmt::format("must be at least run.output_interval = {} (the criterion sees "
+                                 "one sample per time-series row)",
+                                 format_double(c.run.output_interval)));
   }
   check_multiple_of_dt(c, "run.t_max", c.run.t_max, false);
   check_multiple_of_dt(c, "run.output_interval", c.run.output_interval, false);

@@ -76,8 +76,15 @@ struct RunConfig {
     std::uint64_t threads = 1;
   } run;
   struct Arrest {
-    double threshold = 1e-9;
+    // Which criterion decides the outcome and run.stop_at_arrest: net_strain (the cell's net
+    // deformation over a window, measure/net_strain_arrest.hpp) or gamma_dot (the paper's).
+    std::string criterion = "net_strain";
+    double threshold = 1e-9;  // the paper's criterion: gamma_dot of an output interval
     double hold_time = 200.0;
+    // Defaults from the study in docs/arrest.md.
+    double window = 2000.0;
+    double net_threshold = 1e-8;
+    double flow_threshold = 1e-6;
   } arrest;
   struct Measure {
     std::uint64_t rattler_min_contacts = 4;
@@ -118,6 +125,12 @@ RunConfig read_config_file(const std::string& path);
 // Throws InputError naming the key and value. allowed_keys, when not empty, restricts the keys.
 void apply_override(RunConfig& config, const std::string& assignment,
                     const std::set<std::string>& allowed_keys = {});
+
+// The value of a key as to_toml writes it ("" for an unset stress.applied). Throws InputError for
+// an unknown key.
+std::string config_value(const RunConfig& config, const std::string& key);
+// The keys whose values differ between two configs, in table order.
+std::vector<std::string> differing_keys(const RunConfig& a, const RunConfig& b);
 
 // Cross-checks between keys and those that need dt (intervals as multiples of it), and (with
 // check_files) that initial.file exists where initial.source needs it. Throws InputError naming

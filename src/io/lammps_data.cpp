@@ -41,7 +41,19 @@ class Reader {
   bool next(std::string& line) {
     if (!std::getline(in_, line)) return false;
     ++line_number_;
+    // getline reached the end of the file without a newline: the last line is unterminated.
+    unterminated_ = in_.eof();
     return true;
+  }
+  // A file cut short ends inside its last line (the writer, LAMMPS and editors end every line
+  // with a newline), which may still parse: "0.25" cut to "0.2" is a number, and a line of 10
+  // columns cut after the 7th is a valid line without image flags.
+  void refuse_unterminated(const std::string& field, const std::string& body) const {
+    if (unterminated_) {
+      fail(field, body,
+           "the file ends inside this line (no newline after it): it was cut short? (if the "
+           "line is complete, end it with a newline)");
+    }
   }
   [[noreturn]] void fail(const std::string& field, const std::string& value,
                          const std::string& why) const {
@@ -73,6 +85,7 @@ class Reader {
   std::string path_;
   std::ifstream in_;
   int line_number_ = 0;
+  bool unterminated_ = false;
 };
 
 struct AtomLine {
@@ -107,6 +120,7 @@ DataFileState read_lammps_data(const std::string& path) {
         reader.fail(name, fmt::format("{} of {} lines", done, atoms), "file ends early");
       const std::string body = strip_comment(line);
       if (body.empty()) continue;
+      reader.refuse_unterminated(name + " line", body);
       parse(split(body));
       ++done;
     }
@@ -115,6 +129,7 @@ DataFileState read_lammps_data(const std::string& path) {
   while (reader.next(line)) {
     const std::string body = strip_comment(line);
     if (body.empty()) continue;
+    reader.refuse_unterminated("line", body);
     const auto words = split(body);
     if (words.size() >= 2 && words[1] == "atoms" && words.size() == 2) {
       atoms = reader.integer(words[0], "atoms");
@@ -139,10 +154,20 @@ DataFileState read_lammps_data(const std::string& path) {
       if (words.size() > 1 && words[1] != "sphere") {
         reader.fail("Atoms style", words[1], "only atom_style sphere is supported");
       }
+      // Every line has the image flags or none does (as LAMMPS requires): a line of a file with
+      // them that lacks them lost its end.
+      std::size_t columns = 0;
       read_section("Atoms", [&](const std::vector<std::string>& w) {
         if (w.size() != 7 && w.size() != 10) {
           reader.fail("Atoms line", std::to_string(w.size()) + " fields",
                       "expected 'id type diameter density x y z [ix iy iz]'");
+        }
+        if (columns == 0) columns = w.size();
+        if (w.size() != columns) {
+          reader.fail("Atoms line", std::to_string(w.size()) + " fields",
+                      fmt::format("the section's first line has {} (every line gives the image "
+                                  "flags ix iy iz or none does)",
+                                  columns));
         }
         AtomLine a;
         a.id = reader.integer(w[0], "atom id");

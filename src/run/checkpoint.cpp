@@ -105,6 +105,7 @@ class Reader {
     return s;
   }
   bool done() const { return at_ == in_.size(); }
+  std::size_t remaining() const { return in_.size() - at_; }
   static constexpr std::uint64_t any = ~std::uint64_t{0};
 
  private:
@@ -196,6 +197,20 @@ void write_payload(Writer& w, const Checkpoint& c) {
   w.pod<std::uint64_t>(a.rejected_crossings);
   w.pod<std::uint64_t>(a.intervals);
   w.pod(a.observed_until);
+  const NetStrainState& net = ps.net_arrest;
+  w.pod<std::uint8_t>(net.t_arrest.has_value());
+  w.pod(net.t_arrest.value_or(0.0));
+  w.pod<std::uint8_t>(net.last_window.has_value());
+  const WindowRate window = net.last_window.value_or(WindowRate{});
+  w.pod(window.t_start);
+  w.pod(window.t_end);
+  w.pod(window.shear_rate);
+  w.pod(window.volumetric_rate);
+  w.pod<std::uint64_t>(net.samples.size());
+  for (const StrainSample& sample : net.samples) {
+    w.pod(sample.t);
+    w.mat(sample.integral);
+  }
 
   w.pod(c.stats.wall_seconds);
   w.pod(c.stats.step_seconds);
@@ -308,6 +323,30 @@ Checkpoint read_payload(Reader& r) {
   a.rejected_crossings = r.pod<std::uint64_t>();
   a.intervals = r.pod<std::uint64_t>();
   a.observed_until = r.pod<double>();
+  NetStrainState& net = ps.net_arrest;
+  const bool has_t_arrest = r.pod<std::uint8_t>() != 0;
+  const double t_arrest = r.pod<double>();
+  if (has_t_arrest) net.t_arrest = t_arrest;
+  const bool has_window = r.pod<std::uint8_t>() != 0;
+  WindowRate window;
+  window.t_start = r.pod<double>();
+  window.t_end = r.pod<double>();
+  window.shear_rate = r.pod<double>();
+  window.volumetric_rate = r.pod<double>();
+  if (has_window) net.last_window = window;
+  const auto samples = r.pod<std::uint64_t>();
+  // Each sample is 80 bytes: a count beyond what is left is a corrupt file, not an allocation.
+  if (samples > r.remaining() / (sizeof(double) + sizeof(Mat3)))
+    r.fail("truncated in the strain window");
+  for (std::uint64_t k = 0; k < samples; ++k) {
+    StrainSample sample;
+    sample.t = r.pod<double>();
+    sample.integral = r.mat();
+    if (!net.samples.empty() && !(sample.t > net.samples.back().t)) {
+      r.fail("strain-window times do not increase");
+    }
+    net.samples.push_back(sample);
+  }
 
   c.stats.wall_seconds = r.pod<double>();
   c.stats.step_seconds = r.pod<double>();

@@ -21,7 +21,7 @@
 
 namespace flowarrest {
 
-inline constexpr std::uint32_t checkpoint_format_version = 1;
+inline constexpr std::uint32_t checkpoint_format_version = 2;
 
 struct Checkpoint {
   std::string config_toml;  // the canonical config of the run (io/config.hpp to_toml)

@@ -9,6 +9,7 @@
 #include "measure/energy.hpp"
 #include "measure/measurements.hpp"
 #include "particles/initial_state.hpp"
+#include "run/run_outcome.hpp"
 
 namespace flowarrest {
 
@@ -112,6 +113,7 @@ Protocol::Protocol(const RunConfig& config, Start start)
       schedule_(schedule_of(config)),
       sim_(make_simulation(config, std::move(start.state))),
       detector_(config.arrest.threshold, config.arrest.hold_time),
+      net_spec_(net_strain_spec(config.arrest)),
       started_(std::chrono::steady_clock::now()) {
   if (start.internals) {
     sim_.restore(std::move(*start.internals));
@@ -126,6 +128,7 @@ Protocol::Protocol(const RunConfig& config, Checkpoint cp)
       sim_(make_simulation(config, std::move(cp.state))),
       state_(cp.protocol),
       detector_(config.arrest.threshold, config.arrest.hold_time, cp.protocol.arrest),
+      net_spec_(net_strain_spec(config.arrest)),
       previous_stats_(cp.stats),
       started_(std::chrono::steady_clock::now()) {
   sim_.restore(std::move(cp.internals));
@@ -177,6 +180,8 @@ void Protocol::notify_row(std::initializer_list<ProtocolObserver*> observers) {
                             row.t, row.rate.shear_rate};
     state_.arrest = detector_.observe(mean);
   }
+  observe(state_.net_arrest, net_spec_,
+          StrainSample{row.t, sim_.stress_control()->velocity_gradient_integral()});
   state_.last_row_step = row.step;
   state_.last_row_integral = sim_.stress_control()->velocity_gradient_integral();
   ++state_.rows;
@@ -184,7 +189,8 @@ void Protocol::notify_row(std::initializer_list<ProtocolObserver*> observers) {
 }
 
 std::optional<StopReason> Protocol::finished() const {
-  if (config_.run.stop_at_arrest && state_.arrest.outcome == ArrestOutcome::arrested) {
+  if (config_.run.stop_at_arrest &&
+      arrest_confirmed(config_.arrest, state_.arrest, state_.net_arrest)) {
     return StopReason::arrested;
   }
   if (step() >= schedule_.max_steps) return StopReason::t_max;

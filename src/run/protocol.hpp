@@ -70,7 +70,8 @@ class Protocol {
   StopReason run(std::initializer_list<ProtocolObserver*> observers,
                  const std::function<bool()>& stop_requested);
 
-  // Whether the run is over (t_max reached, or arrest confirmed with run.stop_at_arrest).
+  // Whether the run is over (t_max reached, or arrest confirmed by arrest.criterion with
+  // run.stop_at_arrest).
   std::optional<StopReason> finished() const;
 
   const RunConfig& config() const { return config_; }
@@ -98,6 +99,7 @@ class Protocol {
   Simulation sim_;
   ProtocolState state_;
   ArrestDetector detector_;
+  NetStrainSpec net_spec_;
   ContactNetwork network_;
   std::uint64_t network_step_ = ~std::uint64_t{0};
   RunStats previous_stats_;  // of the earlier invocations

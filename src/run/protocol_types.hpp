@@ -7,6 +7,7 @@
 #include "core/types.hpp"
 #include "measure/arrest.hpp"
 #include "measure/measurements.hpp"
+#include "measure/net_strain_arrest.hpp"
 #include "measure/strain_rate.hpp"
 
 namespace flowarrest {
@@ -35,7 +36,8 @@ struct ProtocolState {
   std::uint64_t rows = 0;                 // rows written so far (row 0 is the initial state)
   std::uint64_t last_row_step = 0;        // where the current output interval began
   Mat3 last_row_integral = Mat3::Zero();  // integral of L dt there
-  ArrestStatus arrest;
+  ArrestStatus arrest;        // the paper's criterion (gamma_dot of each output interval)
+  NetStrainState net_arrest;  // the net-strain criterion, fed the integral of L at every row
 };
 
 // Wall-clock accounting, summed over the invocations (run and resumes) of one run.

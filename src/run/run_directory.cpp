@@ -9,6 +9,7 @@
 #include "io/atomic_file.hpp"
 #include "io/lammps_data.hpp"
 #include "io/snapshot_dump.hpp"
+#include "run/run_files.hpp"
 #include "run/summary.hpp"
 
 namespace flowarrest {
@@ -27,13 +28,25 @@ void RunDirectory::check_new(const std::string& path, bool overwrite) {
   if (!fs::exists(path, ec)) return;
   if (!fs::is_directory(path, ec)) throw InputError("--out", path, "exists and is not a directory");
   if (fs::is_empty(path, ec)) return;
+  const bool has_checkpoint = fs::exists(checkpoint_path(path), ec);
+  if (!has_run_marker(path)) {
+    // Not made by flowarrest (or by a version before the marker): whatever it holds may be the
+    // researcher's, so nothing there is replaced, with or without --force.
+    throw InputError(
+        "--out", path,
+        std::string("is not empty and holds no run (no ") + run_marker_name +
+            " marker, which flowarrest writes into the directories it creates): nothing there "
+            "is replaced; choose another directory" +
+            (has_checkpoint ? ", or `flowarrest resume " + path + "` to continue the run there"
+                            : std::string()));
+  }
+  // A run killed before its first checkpoint (in its first fraction of a second) has no result
+  // and cannot be resumed: starting it afresh loses nothing, so it needs no --force.
+  if (!has_checkpoint) return;
   if (!overwrite) {
     throw InputError("--out", path,
-                     "is not empty (use --force to replace a run there, or `flowarrest resume " +
-                         path + "` to continue it)");
-  }
-  if (!fs::exists(join(path, "config.toml"), ec)) {
-    throw InputError("--out", path, "is not empty and holds no run (no config.toml): not replaced");
+                     "holds a run (use --force to replace it, or `flowarrest resume " + path +
+                         "` to continue it)");
   }
 }
 
@@ -44,8 +57,11 @@ RunDirectory RunDirectory::create(const std::string& path, const RunConfig& conf
                                   bool overwrite) {
   check_new(path, overwrite);
   std::error_code ec;
-  if (overwrite && fs::exists(path, ec) && !fs::is_empty(path, ec)) fs::remove_all(path);
+  // check_new let a non-empty directory through only if it is a run: its files go (stale
+  // temporaries included), the researcher's stay.
+  if (fs::exists(path, ec) && !fs::is_empty(path, ec)) remove_run_files(path);
   fs::create_directories(fs::path(path) / "snapshots");
+  write_run_marker(path);
   write_file_atomically(join(path, "config.toml"), [&](std::ostream& out) {
     out << "# flowarrest " << flowarrest_version() << ": the full configuration of this run\n"
         << to_toml(config);
@@ -56,6 +72,9 @@ RunDirectory RunDirectory::create(const std::string& path, const RunConfig& conf
 RunDirectory RunDirectory::reopen(const std::string& path, std::uint64_t timeseries_bytes) {
   std::error_code ec;
   fs::create_directories(fs::path(path) / "snapshots", ec);
+  remove_stale_temporaries(path);
+  // A run of a version before the marker: resuming it shows that it is one.
+  if (!has_run_marker(path)) write_run_marker(path);
   return RunDirectory(path,
                       TimeSeriesWriter::resume(join(path, "timeseries.csv"), timeseries_bytes));
 }

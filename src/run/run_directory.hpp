@@ -1,4 +1,5 @@
 // The output directory of one run, as a protocol observer:
+//   .flowarrest-run    the marker: this directory is a run (run/run_files.hpp)
 //   config.toml        the full config (every key), as run
 //   timeseries.csv     one row per output interval (run/timeseries.hpp)
 //   snapshots/         particles.STEP.dump and contacts.STEP.dump (io/snapshot_dump.hpp)
@@ -6,7 +7,8 @@
 //   final.data         the final state as a LAMMPS data file
 //   summary.json       outcome, t_c, state at arrest or late-time means, cost (run/summary.hpp)
 // Every file but timeseries.csv (appended, and cut back to the checkpoint's length on resume) is
-// written to a temporary name and renamed into place.
+// written to a temporary name and renamed into place. Other files in the directory are the
+// researcher's and are never touched.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -20,13 +22,17 @@ namespace flowarrest {
 
 class RunDirectory : public ProtocolObserver {
  public:
-  // Throws InputError unless `path` is absent or empty, or (with overwrite) holds a run
-  // (a config.toml), so that a check before anything runs leaves nothing behind.
+  // Throws InputError unless `path` is absent or empty, or holds a run (the marker) that either
+  // has no checkpoint.bin (killed before its first checkpoint: no result to lose, so no
+  // overwrite is needed) or may be replaced (overwrite). A directory without the marker is
+  // refused either way. A check before anything runs, so that bad input leaves nothing behind.
   static void check_new(const std::string& path, bool overwrite);
-  // Creates the directory (removing an old run with overwrite) and writes config.toml and the
-  // header of timeseries.csv.
+  // Creates the directory (replacing the run's files of an old run that check_new accepts, and
+  // only those: run/run_files.hpp) and writes the marker, config.toml and the header of
+  // timeseries.csv.
   static RunDirectory create(const std::string& path, const RunConfig& config, bool overwrite);
-  // For resuming: timeseries.csv cut back to the checkpoint's length.
+  // For resuming: timeseries.csv cut back to the checkpoint's length, stale temporary files of
+  // killed writers removed, and the marker added if the run predates it.
   static RunDirectory reopen(const std::string& path, std::uint64_t timeseries_bytes);
   static std::string checkpoint_path(const std::string& path);
 

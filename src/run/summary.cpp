@@ -2,8 +2,10 @@
 
 #include <cmath>
 
+#include "measure/net_strain_arrest.hpp"
 #include "measure/strain_rate.hpp"
 #include "run/checkpoint.hpp"
+#include "run/run_outcome.hpp"
 
 #ifndef FLOWARREST_VERSION
 #define FLOWARREST_VERSION "unknown"
@@ -73,22 +75,42 @@ nlohmann::json late_means(const TimeSeries& ts, double t_from) {
   return j;
 }
 
+// The integral of L dt at each row up to t_until, from the rows' interval means l_* (L is upper
+// triangular: the cell's lattice vectors are the columns of an upper-triangular H).
+struct StrainHistory {
+  std::vector<double> t;
+  std::vector<Mat3> integral;
+};
+
+StrainHistory strain_history(const TimeSeries& ts, double t_until) {
+  const char* const l_names[6] = {"l_xx", "l_yy", "l_zz", "l_xy", "l_xz", "l_yz"};
+  const int l_index[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+  std::size_t l_col[6];
+  for (int c = 0; c < 6; ++c) l_col[c] = ts.column(l_names[c]);
+  const std::size_t t = ts.column("t");
+  StrainHistory h;
+  Mat3 integral = Mat3::Zero();
+  for (std::size_t k = 0; k < ts.rows.size() && ts.rows[k][t] <= t_until; ++k) {
+    if (k > 0) {
+      const double dt = ts.rows[k][t] - ts.rows[k - 1][t];
+      for (int c = 0; c < 6; ++c) {
+        integral(l_index[c][0], l_index[c][1]) += dt * ts.rows[k][l_col[c]];
+      }
+    }
+    h.t.push_back(ts.rows[k][t]);
+    h.integral.push_back(integral);
+  }
+  return h;
+}
+
+nlohmann::json optional_number(const std::optional<double>& x) {
+  return x ? nlohmann::json(*x) : nlohmann::json(nullptr);
+}
+
 }  // namespace
 
 const char* flowarrest_version() {
   return FLOWARREST_VERSION;
-}
-
-const char* outcome_name(const ArrestStatus& status) {
-  switch (status.outcome) {
-    case ArrestOutcome::arrested:
-      return "arrested";
-    case ArrestOutcome::undetermined:
-      return "censored";
-    case ArrestOutcome::flowing:
-      return "flowing";
-  }
-  return "unknown";
 }
 
 nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const TimeSeries& ts) {
@@ -101,13 +123,42 @@ nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const Ti
   j["checkpoint_format"] = checkpoint_format_version;
   j["status"] = reason == StopReason::interrupted ? "interrupted" : "finished";
   j["stop_reason"] = to_string(reason);
-  j["outcome"] = outcome_name(a);
-  j["censored"] = a.censored();
+  const OutcomeVerdict verdict = classify_run(c.arrest, a, protocol.state().net_arrest);
+  j["outcome"] = to_string(verdict.outcome);
+  j["outcome_reason"] = verdict.reason;
+  j["censored"] = verdict.outcome != RunOutcome::arrested;
   j["particles"] = sim.state().particles.size();
   j["t"] = protocol.time();
   j["step"] = protocol.step();
 
+  const NetStrainState& net = protocol.state().net_arrest;
+  const NetStrainSpec net_spec = net_strain_spec(c.arrest);
+  // When the deciding criterion confirmed arrest; the state there is the state at arrest.
+  std::optional<double> t_decided;
+  if (verdict.outcome == RunOutcome::arrested) {
+    t_decided = c.arrest.criterion == "gamma_dot" ? a.t_c : net.t_arrest;
+  }
   nlohmann::json arrest;
+  arrest["criterion"] = c.arrest.criterion;
+  arrest["t_arrest"] = optional_number(net.t_arrest);
+  // Back-dated from the deciding criterion's time to the start of the final strain plateau.
+  std::optional<double> t_stop;
+  if (t_decided) {
+    const StrainHistory h = strain_history(ts, *t_decided);
+    t_stop = plateau_start(h.t, h.integral, net_spec.plateau_tolerance());
+  }
+  arrest["t_stop"] = optional_number(t_stop);
+  arrest["window"] = net_spec.window;
+  arrest["net_threshold"] = net_spec.threshold;
+  arrest["flow_threshold"] = net_spec.flow_threshold;
+  arrest["plateau_tolerance"] = net_spec.plateau_tolerance();
+  if (net.last_window) {
+    arrest["net_window"] = {net.last_window->t_start, net.last_window->t_end};
+    arrest["net_shear_rate"] = net.last_window->shear_rate;
+    arrest["net_volumetric_rate"] = net.last_window->volumetric_rate;
+  } else {
+    arrest["net_window"] = arrest["net_shear_rate"] = arrest["net_volumetric_rate"] = nullptr;
+  }
   arrest["threshold"] = c.arrest.threshold;
   arrest["hold_time"] = c.arrest.hold_time;
   arrest["averaging_interval"] = c.run.output_interval;
@@ -125,10 +176,10 @@ nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const Ti
   j["arrest"] = arrest;
 
   j["state_at_arrest"] = nullptr;
-  if (a.t_c) {
+  if (t_decided) {
     const std::size_t t = ts.column("t");
     for (std::size_t k = 0; k < ts.rows.size(); ++k) {
-      if (std::abs(ts.rows[k][t] - *a.t_c) < 0.5 * c.integration.dt) {
+      if (std::abs(ts.rows[k][t] - *t_decided) < 0.5 * c.integration.dt) {
         j["state_at_arrest"] = row_json(ts, k);
         break;
       }

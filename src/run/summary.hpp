@@ -1,7 +1,8 @@
-// summary.json of a run: the config, the program version, the outcome (arrested, flowing, or
-// censored: below the threshold since a crossing whose hold time had not passed at the end), t_c
-// with the averaging interval that gave it, the state at arrest (the time-series row at t_c) or
-// the means over the last run.late_fraction of the time series, and the cost.
+// summary.json of a run: the config, the program version, the outcome (arrested, flowing,
+// undecided or failed, run/run_outcome.hpp) with its reason, both arrest times (the paper's t_c
+// with the averaging interval that gave it; the net-strain criterion's t_arrest) and the
+// back-dated t_stop, the state at arrest (the time-series row where the deciding criterion
+// confirmed it) or the means over the last run.late_fraction of the time series, and the cost.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -13,9 +14,6 @@ namespace flowarrest {
 
 // The program's version (CMake project version).
 const char* flowarrest_version();
-
-// The outcome word of an arrest status at the end of a run.
-const char* outcome_name(const ArrestStatus& status);
 
 nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const TimeSeries& series);
 

@@ -2,7 +2,8 @@
 flowarrest_test(measure_unit_test unit
   contact_network_test.cpp
   rattler_test.cpp
-  arrest_test.cpp)
+  arrest_test.cpp
+  net_strain_arrest_test.cpp)
 flowarrest_test(measure_validation_test validation
   synthetic_fabric_test.cpp
   measurement_cost_test.cpp)

@@ -2,7 +2,10 @@
 # Added by flowarrest_test(), see ../CMakeLists.txt.
 flowarrest_test(run_unit_test unit
   config_test.cpp
-  io_test.cpp)
+  io_test.cpp
+  memory_estimate_test.cpp
+  run_directory_test.cpp
+  sweep_test.cpp)
 target_compile_definitions(run_unit_test PRIVATE FLOWARREST_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 flowarrest_test(run_validation_test validation
   protocol_test.cpp
@@ -16,3 +19,8 @@ add_dependencies(run_cli_test flowarrest)
 flowarrest_test(run_lammps_test lammps
   dump_lammps_test.cpp
   ../lammps/lammps_runner.cpp)
+# Runs the built program's ensembles, on local workers, shards and mpirun (Debian's openmpi-bin).
+flowarrest_test(ensemble_cli_test unit
+  ensemble_cli_test.cpp)
+target_compile_definitions(ensemble_cli_test PRIVATE FLOWARREST_EXE="$<TARGET_FILE:flowarrest>")
+add_dependencies(ensemble_cli_test flowarrest)

@@ -103,6 +103,34 @@ TEST(Cli, ANonEmptyOutputDirectoryIsNotTouched) {
   EXPECT_EQ(test::file_bytes(dir / "out/notes.txt"), "mine");
 }
 
+TEST(Cli, ForceReplacesOnlyARunAndOnlyItsFiles) {
+  // The case: `flowarrest run config.toml --out . --force` in a folder with a thesis.
+  test::ScratchDir dir;
+  const std::string here = dir / "s";
+  fs::create_directories(here);
+  test::write_text(here + "/config.toml", small_run);
+  test::write_text(here + "/thesis.tex", "x");
+  const std::string in_here = "cd '" + here + "' && " + FLOWARREST_EXE;
+  int raw = std::system(
+      (in_here + " run config.toml --out . --force -q 2>'" + (dir / "err") + "'").c_str());
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 2);
+  const std::string err = test::file_bytes(dir / "err");
+  EXPECT_NE(err.find(".flowarrest-run"), std::string::npos) << err;
+  EXPECT_EQ(test::file_bytes(here + "/thesis.tex"), "x");
+  EXPECT_EQ(test::file_bytes(here + "/config.toml"), small_run);
+
+  // A run of the program's own is replaced with --force, the researcher's files in it kept.
+  const std::string args =
+      "run '" + (dir / "s/config.toml") + "' --out '" + (dir / "r") + "' -q --stop-at-step 20";
+  ASSERT_EQ(run(dir, args).status, 75);
+  test::write_text(dir / "r/notes.txt", "mine");
+  EXPECT_EQ(run(dir, args).status, 2);  // a run with a checkpoint needs --force
+  const Outcome replaced = run(dir, args + " --force");
+  EXPECT_EQ(replaced.status, 75) << replaced.err;
+  EXPECT_EQ(test::file_bytes(dir / "r/notes.txt"), "mine");
+  EXPECT_TRUE(fs::exists(dir / "r/checkpoint.bin"));
+}
+
 TEST(Cli, SigtermCheckpointsAndResumeIsBitwise) {
   test::ScratchDir dir;
   test::write_text(dir / "ok.toml", small_run);

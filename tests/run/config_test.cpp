@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "core/errors.hpp"
@@ -138,6 +139,51 @@ TEST(Config, ValuesOutOfRange) {
   e = error_of("[initial]\nsource = \"lattice\"\n");
   EXPECT_EQ(e.field(), "initial.source");
   EXPECT_NE(std::string(e.what()).find("random_gas, data, checkpoint"), std::string::npos);
+}
+
+TEST(Config, NonFiniteNumbersAreRefusedAsSuch) {
+  // mu_s = inf was "must not be negative". Every numeric key, in the file and by --set; only
+  // cell.flip_tilt takes inf (never flip).
+  for (const ConfigKeyInfo& k : config_keys()) {
+    if (k.type != "float" && k.type != "integer") continue;
+    const std::string section = k.key.substr(0, k.key.find('.'));
+    const std::string name = k.key.substr(k.key.find('.') + 1);
+    for (const char* value : {"inf", "-inf", "nan"}) {
+      if (k.key == "cell.flip_tilt") continue;
+      SCOPED_TRACE(k.key + " = " + value);
+      const InputError e = error_of("[" + section + "]\n" + name + " = " + value + "\n");
+      EXPECT_EQ(e.field(), k.key);
+      EXPECT_EQ(e.value(), value);
+      EXPECT_NE(std::string(e.what()).find("must be finite"), std::string::npos) << e.what();
+      const InputError o = override_error(k.key + "=" + value);
+      EXPECT_EQ(o.field(), k.key);
+      EXPECT_NE(std::string(o.what()).find("must be finite"), std::string::npos) << o.what();
+    }
+  }
+  EXPECT_EQ(test::config_from("[cell]\nflip_tilt = inf\n").cell.flip_tilt,
+            std::numeric_limits<double>::infinity());
+  EXPECT_EQ(error_of("[cell]\nflip_tilt = -inf\n").field(), "cell.flip_tilt");
+}
+
+TEST(Config, AMissingOrUnreadableConfigFileIsBadInput) {
+  test::ScratchDir dir;
+  const std::string missing = dir / "no_such.toml";
+  try {
+    read_config_file(missing);
+    ADD_FAILURE() << "no error for a missing file";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "config file");
+    EXPECT_EQ(e.value(), missing);
+    EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos) << e.what();
+  }
+  // A folder opens on Linux and reads as no text, which would be the defaults.
+  try {
+    read_config_file(dir.path().string());
+    ADD_FAILURE() << "no error for a directory";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.value(), dir.path().string());
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Config, CrossChecks) {

@@ -343,5 +343,65 @@ TEST_F(LammpsData, MalformedFilesThrowNamingLineAndField) {
   EXPECT_THROW(read_lammps_data(path("does_not_exist.data")), InputError);
 }
 
+TEST_F(LammpsData, AFileCutShortIsRefusedAtItsLastLine) {
+  // Every line of the valid file but the last ends with a newline; the last one is cut.
+  auto cut = [&](const std::string& name, std::vector<std::string> lines, const std::string& last) {
+    lines.back() = last;
+    std::ofstream out(path(name));
+    for (std::size_t k = 0; k + 1 < lines.size(); ++k) out << lines[k] << "\n";
+    out << last;
+    return path(name);
+  };
+  struct Cut {
+    const char* name;
+    std::string last;  // the last line, without its newline
+    const char* part;  // expected in the message
+  };
+  // The complete last line is "2 0.1 0.2 0.3 -1 -2 -3" (line 19).
+  const std::vector<Cut> cuts = {
+      {"digits_cut", "2 0.1 0.2 0.3 -1 -2 -", ":19: wz"},  // a sign without its number
+      {"number_cut", "2 0.1 0.2 0.3 -1 -2 -3.2", ":19: Velocities line"},  // -3.25 cut to -3.2
+      {"exponent_cut", "2 0.1 0.2 0.3 -1 -2 -3e", ":19: Velocities line"},
+      {"columns_cut", "2 0.1 0.2 0.3 -1 -2", ":19: Velocities line"},
+  };
+  for (const Cut& c : cuts) {
+    SCOPED_TRACE(c.name);
+    const std::string file = cut(std::string(c.name) + ".data", valid_file(), c.last);
+    try {
+      read_lammps_data(file);
+      ADD_FAILURE() << "no InputError";
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find(file + ":19:"), std::string::npos) << message;
+      EXPECT_TRUE(message.find("cut short") != std::string::npos ||
+                  message.find(c.part) != std::string::npos)
+          << message;
+    }
+  }
+  // The same last line with its newline is a complete file.
+  auto complete = valid_file();
+  complete.back() = "2 0.1 0.2 0.3 -1 -2 -3.2";
+  EXPECT_EQ(read_lammps_data(write_text("complete.data", complete)).particles.omega[1].z(), -3.2);
+}
+
+TEST_F(LammpsData, AtomLinesAllHaveImageFlagsOrNone) {
+  // A file without Velocities, cut after the z of its last atom: 7 columns where the first
+  // line has 10. Each line alone would be valid.
+  auto lines = first_lines(valid_file(), 14);
+  lines[13] = "2 1 0.98 1.9098593171027443 1.5 0.5 0.5";
+  const std::string file = write_text("mixed.data", lines);
+  try {
+    read_lammps_data(file);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(file + ":14: Atoms line"), std::string::npos) << message;
+    EXPECT_NE(message.find("7 fields"), std::string::npos) << message;
+  }
+  // Without image flags on every line it is a valid file.
+  lines[12] = "1 1 1.0 1.9098593171027443 0.5 0.5 0.5";
+  EXPECT_EQ(read_lammps_data(write_text("none.data", lines)).particles.size(), 2u);
+}
+
 }  // namespace
 }  // namespace flowarrest

@@ -1,0 +1,362 @@
+#include "run/ensemble.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "core/errors.hpp"
+#include "io/atomic_file.hpp"
+#include "run/checkpoint.hpp"
+#include "run/run_directory.hpp"
+#include "run/run_job.hpp"
+
+namespace flowarrest {
+namespace fs = std::filesystem;
+namespace {
+
+// An exclusive flock on a file, held while the object lives (and released by the kernel if the
+// process dies).
+class FileLock {
+ public:
+  // Blocks until the lock is held, or (try_only) returns an object that holds nothing.
+  FileLock(const std::string& path, bool try_only) {
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      throw std::system_error(errno, std::generic_category(), "cannot open lock file " + path);
+    }
+    if (::flock(fd_, LOCK_EX | (try_only ? LOCK_NB : 0)) != 0) {
+      const int error = errno;
+      ::close(fd_);
+      fd_ = -1;
+      if (!(try_only && error == EWOULDBLOCK)) {
+        throw std::system_error(error, std::generic_category(), "cannot lock " + path);
+      }
+    }
+  }
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+  ~FileLock() {
+    if (fd_ >= 0) ::close(fd_);  // closing releases the lock
+  }
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+std::string join(const std::string& dir, const std::string& name) {
+  return (fs::path(dir) / name).string();
+}
+
+std::string claim_path(const std::string& dir, const RunSpec& run) {
+  std::string flat = run.name;
+  for (char& c : flat) {
+    if (c == '/') c = '+';
+  }
+  return join(join(dir, ".claims"), flat + ".lock");
+}
+
+enum class RunState { pending, started, finished, failed };
+
+struct RunRecord {
+  RunState state = RunState::pending;
+  nlohmann::json summary;  // of a finished or started run, when readable
+  std::string error;       // of a failed run
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+RunRecord inspect(const std::string& path) {
+  RunRecord r;
+  std::error_code ec;
+  if (fs::exists(join(path, "error.txt"), ec)) {
+    r.state = RunState::failed;
+    r.error = read_text(join(path, "error.txt"));
+    return r;
+  }
+  const std::string summary = join(path, "summary.json");
+  if (fs::exists(summary, ec)) {
+    try {
+      r.summary = nlohmann::json::parse(read_text(summary));
+      if (r.summary.value("status", "") == "finished") r.state = RunState::finished;
+    } catch (const nlohmann::json::exception&) {
+      r.summary = nullptr;  // a summary is written atomically: unreadable means foreign
+    }
+  }
+  if (r.state == RunState::pending && fs::exists(RunDirectory::checkpoint_path(path), ec)) {
+    r.state = RunState::started;
+  }
+  return r;
+}
+
+const char* state_name(RunState s) {
+  switch (s) {
+    case RunState::pending:
+      return "pending";
+    case RunState::started:
+      return "interrupted";
+    case RunState::finished:
+      return "finished";
+    case RunState::failed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+// RFC 4180: a field with a comma, quote or line break is quoted, quotes doubled.
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+std::string csv_number(const nlohmann::json& j) {
+  if (!j.is_number()) return "";
+  return fmt::format("{:.10g}", j.get<double>());
+}
+
+const nlohmann::json& at(const nlohmann::json& j, std::initializer_list<const char*> path) {
+  static const nlohmann::json null;
+  const nlohmann::json* p = &j;
+  for (const char* k : path) {
+    if (!p->is_object() || !p->contains(k)) return null;
+    p = &(*p)[k];
+  }
+  return *p;
+}
+
+// The state columns: at arrest, or the late-time means of a run that did not arrest.
+const char* const state_columns[] = {"phi", "z",          "z_nr",   "mu",     "a_c",   "a_n",
+                                     "a_t", "a_star_sum", "coax_c", "coax_n", "coax_t"};
+
+std::vector<std::string> row_of(const RunSpec& run, const RunRecord& r) {
+  const nlohmann::json& s = r.summary;
+  const RunConfig& rc = run.config;
+  std::vector<std::string> row = {
+      run.name,
+      std::to_string(run.index),
+      run.group,
+      std::to_string(run.seed),
+      std::to_string(rc.system.n),
+      fmt::format("{}", rc.contact.mu_s),
+      fmt::format("{}", rc.stress.tau_ratio),
+      fmt::format("{}", rc.stress.p_a),
+      fmt::format("{}", rc.cell.shear_drag),
+      fmt::format("{}", rc.cell.volumetric_drag),
+      rc.arrest.criterion,
+      state_name(r.state),
+  };
+  if (r.state == RunState::failed) {
+    row.push_back("failed");
+  } else {
+    row.push_back(r.state == RunState::finished ? at(s, {"outcome"}).get<std::string>() : "");
+  }
+  // A data file or checkpoint brings its own particle count: the run's, once known.
+  if (at(s, {"particles"}).is_number())
+    row[4] = std::to_string(at(s, {"particles"}).get<std::uint64_t>());
+  const bool finished = r.state == RunState::finished;
+  const nlohmann::json none;
+  row.push_back(csv_number(finished ? at(s, {"arrest", "t_c"}) : none));
+  row.push_back(csv_number(finished ? at(s, {"arrest", "t_arrest"}) : none));
+  row.push_back(csv_number(finished ? at(s, {"arrest", "t_stop"}) : none));
+  row.push_back(fmt::format("{}", rc.run.t_max));
+  row.push_back(csv_number(at(s, {"t"})));
+  const nlohmann::json& arrest_state = at(s, {"state_at_arrest"});
+  const bool at_arrest = finished && arrest_state.is_object();
+  const nlohmann::json& values = at_arrest ? arrest_state : at(s, {"late_time_means"});
+  row.push_back(finished ? (at_arrest ? "arrest" : "late") : "");
+  for (const char* k : state_columns) row.push_back(csv_number(finished ? at(values, {k}) : none));
+  row.push_back(csv_number(at(s, {"performance", "wall_seconds"})));
+  row.push_back(csv_number(at(s, {"performance", "ns_per_particle_step"})));
+  std::string error = r.error;
+  while (!error.empty() && (error.back() == '\n' || error.back() == '\r')) error.pop_back();
+  row.push_back(error);
+  return row;
+}
+
+void write_error(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  write_file_atomically(join(path, "error.txt"), [&](std::ostream& out) { out << what << "\n"; });
+}
+
+}  // namespace
+
+StridedQueue::StridedQueue(std::size_t size, std::size_t shard, std::size_t shards)
+    : size_(size), shard_(shard), shards_(shards) {
+  if (shards == 0 || shard >= shards) {
+    throw InputError("--shard", fmt::format("{}/{}", shard, shards), "must be K/M with 0 <= K < M");
+  }
+}
+
+std::optional<std::size_t> StridedQueue::next() {
+  const std::size_t k = drawn_.fetch_add(1);
+  const std::size_t index = shard_ + k * shards_;
+  if (index >= size_) return std::nullopt;
+  return index;
+}
+
+const std::vector<std::string>& ensemble_columns() {
+  static const std::vector<std::string> columns = [] {
+    std::vector<std::string> c = {
+        "run",       "index",     "group",   "seed",       "n",
+        "mu_s",      "tau_ratio", "p_a",     "shear_drag", "volumetric_drag",
+        "criterion", "status",    "outcome", "t_c",        "t_arrest",
+        "t_stop",    "t_max",     "t_end",   "values_at"};
+    for (const char* k : state_columns) c.push_back(k);
+    for (const char* k : {"wall_seconds", "ns_per_particle_step", "error"}) c.push_back(k);
+    return c;
+  }();
+  return columns;
+}
+
+EnsembleCounts write_ensemble_csv(const Sweep& sweep, const std::string& dir) {
+  FileLock lock(join(dir, ".ensemble.lock"), /*try_only=*/false);
+  EnsembleCounts counts;
+  std::string text;
+  for (const std::string& c : ensemble_columns()) text += (text.empty() ? "" : ",") + c;
+  text += "\n";
+  for (const RunSpec& run : sweep.runs) {
+    const RunRecord record = inspect(join(dir, run.name));
+    ++(record.state == RunState::finished ? counts.finished
+       : record.state == RunState::failed ? counts.failed
+                                          : counts.remaining);
+    const std::vector<std::string> row = row_of(run, record);
+    for (std::size_t k = 0; k < row.size(); ++k) text += (k ? "," : "") + csv_field(row[k]);
+    text += "\n";
+  }
+  write_file_atomically(join(dir, "ensemble.csv"), [&](std::ostream& out) { out << text; });
+  return counts;
+}
+
+EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue& queue,
+                           const EnsembleOptions& options,
+                           const std::function<bool()>& stop_requested, const EnsembleLog& log) {
+  fs::create_directories(join(dir, ".claims"));
+  write_ensemble_csv(sweep, dir);
+  EnsembleTally tally;
+  std::mutex mutex;  // guards tally, the log and the timing below
+  const auto started = std::chrono::steady_clock::now();
+  std::size_t done_here = 0;
+
+  const StopRequest stop_run = [&](const Protocol&) { return stop_requested && stop_requested(); };
+  const auto process = [&](const RunSpec& run) {
+    const std::string path = join(dir, run.name);
+    RunRecord before = inspect(path);
+    const auto skip = [&] {
+      std::lock_guard<std::mutex> guard(mutex);
+      ++tally.skipped;
+    };
+    if (before.state == RunState::finished ||
+        (before.state == RunState::failed && !options.retry_failed)) {
+      return skip();
+    }
+    FileLock claim(claim_path(dir, run), /*try_only=*/true);
+    if (!claim.held()) return skip();  // another worker is running it
+    before = inspect(path);            // it may have ended while we were looking
+    if (before.state == RunState::finished ||
+        (before.state == RunState::failed && !options.retry_failed)) {
+      return skip();
+    }
+    std::error_code ec;
+    if (before.state == RunState::failed) fs::remove(join(path, "error.txt"), ec);
+
+    std::string line;
+    bool failed = false, interrupted = false;
+    try {
+      JobResult result;
+      if (fs::exists(RunDirectory::checkpoint_path(path), ec)) {
+        Checkpoint cp = read_checkpoint(RunDirectory::checkpoint_path(path));
+        const RunConfig config = resume_config(cp, run.config, sweep.source);
+        result = resume_job(config, std::move(cp), path, nullptr, stop_run);
+      } else {
+        // Absent, or killed before its first checkpoint: nothing of value there to keep.
+        result = start_job(run.config, path, /*overwrite=*/true, nullptr, stop_run);
+      }
+      interrupted = result.reason == StopReason::interrupted;
+      const nlohmann::json& s = result.summary;
+      line = fmt::format("{}: {}", run.name,
+                         interrupted ? std::string("stopped, checkpointed")
+                                     : at(s, {"outcome"}).get<std::string>());
+      for (const char* k : {"t_c", "t_stop"}) {
+        if (at(s, {"arrest", k}).is_number()) {
+          line += fmt::format(" {} = {:.6g}", k, at(s, {"arrest", k}).get<double>());
+        }
+      }
+      line += fmt::format(" at t = {:.6g}, {:.0f} s", at(s, {"t"}).get<double>(),
+                          at(s, {"performance", "wall_seconds"}).get<double>());
+    } catch (const std::exception& e) {
+      failed = true;
+      write_error(path, e.what());
+      line = fmt::format("{}: failed: {}", run.name, e.what());
+    }
+    const EnsembleCounts counts = write_ensemble_csv(sweep, dir);
+
+    std::lock_guard<std::mutex> guard(mutex);
+    if (failed) {
+      ++tally.failed;
+    } else if (interrupted) {
+      ++tally.interrupted;
+    } else {
+      ++tally.finished;
+    }
+    ++done_here;
+    if (log) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      // At this process's pace (other processes on the directory make it shorter).
+      const double eta =
+          elapsed / static_cast<double>(done_here) * static_cast<double>(counts.remaining);
+      log(fmt::format("[{}/{} done, {} failed, {} to go, ETA {:.0f} s] {}", counts.finished,
+                      sweep.runs.size(), counts.failed, counts.remaining, eta, line));
+    }
+  };
+
+  // A run's own errors are recorded in its directory; an error of the ensemble itself (its
+  // directory unwritable, say) stops every worker after its current run and is rethrown here.
+  std::exception_ptr error;
+  const auto work = [&] {
+    try {
+      while (!(stop_requested && stop_requested())) {
+        {
+          std::lock_guard<std::mutex> guard(mutex);
+          if (error) return;
+        }
+        const auto index = queue.next();
+        if (!index) break;
+        process(sweep.runs.at(*index));
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> guard(mutex);
+      if (!error) error = std::current_exception();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t k = 1; k < options.workers; ++k) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  return tally;
+}
+
+}  // namespace flowarrest

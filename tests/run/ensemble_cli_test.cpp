@@ -1,0 +1,257 @@
+// `flowarrest ensemble`: the same ensemble.csv rows (but for the wall-clock columns) from 1 worker,
+// 2 workers, two shards and `mpirun -n 2`; a SIGKILL mid-way and a second start lose, repeat and
+// restart no run; a failing run is recorded and does not stop the others; `flowarrest stats`
+// reads the result.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "run_test_helpers.hpp"
+
+namespace flowarrest {
+namespace {
+namespace fs = std::filesystem;
+
+int run(const std::string& args, const std::string& log) {
+  const std::string command = args + " >'" + log + "' 2>&1";
+  const int raw = std::system(command.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+std::string exe() {
+  return FLOWARREST_EXE;
+}
+
+// RFC 4180 rows.
+std::vector<std::vector<std::string>> read_csv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  const std::string text = test::file_bytes(path);
+  std::vector<std::string> row;
+  std::string field;
+  bool quoted = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        field += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      row.push_back(field);
+      field.clear();
+    } else if (c == '\n') {
+      row.push_back(field);
+      rows.push_back(row);
+      row.clear();
+      field.clear();
+    } else {
+      field += c;
+    }
+  }
+  return rows;
+}
+
+// The rows without the columns that measure the machine (wall time, speed).
+std::vector<std::vector<std::string>> results(const std::string& path) {
+  auto rows = read_csv(path);
+  if (rows.empty()) return rows;
+  std::vector<std::size_t> drop;
+  for (std::size_t k = 0; k < rows[0].size(); ++k) {
+    if (rows[0][k] == "wall_seconds" || rows[0][k] == "ns_per_particle_step") drop.push_back(k);
+  }
+  for (auto& r : rows) {
+    for (auto it = drop.rbegin(); it != drop.rend(); ++it)
+      r.erase(r.begin() + static_cast<long>(*it));
+  }
+  return rows;
+}
+
+std::size_t column(const std::vector<std::vector<std::string>>& rows, const std::string& name) {
+  for (std::size_t k = 0; k < rows[0].size(); ++k) {
+    if (rows[0][k] == name) return k;
+  }
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+// Six tiny runs: two stress ratios, three seeds.
+void write_sweep(const test::ScratchDir& dir, const std::string& t_max = "100.0",
+                 const std::string& extra = "") {
+  test::write_text(dir / "base.toml",
+                   "[system]\nn = 60\n[run]\noutput_interval = 1.0\ncheckpoint_interval = 20.0\n"
+                   "[arrest]\nwindow = 40.0\n");
+  test::write_text(dir / "sweep.toml",
+                   "base = \"base.toml\"\n[seeds]\nfirst = 1\ncount = 3\n"
+                   "[set]\n\"run.t_max\" = " +
+                       t_max + "\n" + extra + "[vary]\n\"stress.tau_ratio\" = [0.1, 0.5]\n");
+}
+
+TEST(Ensemble, WorkersShardsAndMpiGiveTheSameRows) {
+  test::ScratchDir dir("flowarrest-ensemble-test");
+  write_sweep(dir);
+  const std::string sweep = dir / "sweep.toml";
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "one" + " -j 1", dir / "one.log"),
+            0)
+      << test::file_bytes(dir / "one.log");
+  const auto reference = results(dir / "one/ensemble.csv");
+  ASSERT_EQ(reference.size(), 7u);
+  const std::size_t status = column(reference, "status");
+  for (std::size_t k = 1; k < reference.size(); ++k) EXPECT_EQ(reference[k][status], "finished");
+
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "two" + " -j 2", dir / "two.log"),
+            0)
+      << test::file_bytes(dir / "two.log");
+  EXPECT_EQ(results(dir / "two/ensemble.csv"), reference);
+
+  for (const char* shard : {"0/2", "1/2"}) {
+    ASSERT_EQ(
+        run(exe() + " ensemble " + sweep + " --out " + dir / "shards" + " -j 1 --shard " + shard,
+            dir / "shard.log"),
+        0)
+        << test::file_bytes(dir / "shard.log");
+  }
+  EXPECT_EQ(results(dir / "shards/ensemble.csv"), reference);
+
+  const int mpi = run("mpirun -n 2 --oversubscribe --allow-run-as-root " + exe() + " ensemble " +
+                          sweep + " --out " + dir / "mpi",
+                      dir / "mpi.log");
+  ASSERT_EQ(mpi, 0) << "mpirun (Debian's openmpi-bin) must be installed\n"
+                    << test::file_bytes(dir / "mpi.log");
+  EXPECT_EQ(results(dir / "mpi/ensemble.csv"), reference);
+  // Both ranks took runs from the queue.
+  const std::string log = test::file_bytes(dir / "mpi.log");
+  EXPECT_NE(log.find("[rank 0] ["), std::string::npos) << log;
+  EXPECT_NE(log.find("[rank 1] ["), std::string::npos) << log;
+
+  // The time series of a run is the run's, whoever ran it.
+  EXPECT_EQ(test::file_bytes(dir / "one/tau_ratio=0.5/seed=0002/timeseries.csv"),
+            test::file_bytes(dir / "mpi/tau_ratio=0.5/seed=0002/timeseries.csv"));
+}
+
+TEST(Ensemble, KilledAndStartedAgainLosesRepeatsAndRestartsNothing) {
+  test::ScratchDir dir("flowarrest-ensemble-test");
+  write_sweep(dir, "2000.0");
+  const std::string sweep = dir / "sweep.toml";
+  ASSERT_EQ(
+      run(exe() + " ensemble " + sweep + " --out " + dir / "whole" + " -j 2 -q", dir / "whole.log"),
+      0);
+  // Kill the second ensemble at a moment inside its runs, then start it again.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out = dir / "killed";
+    execl(FLOWARREST_EXE, FLOWARREST_EXE, "ensemble", sweep.c_str(), "--out", out.c_str(), "-j",
+          "2", "-q", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(900));
+  kill(pid, SIGKILL);
+  int raw = 0;
+  waitpid(pid, &raw, 0);
+  ASSERT_TRUE(WIFSIGNALED(raw)) << "the ensemble ended before the kill: make its runs longer";
+  const auto partial = results(dir / "killed/ensemble.csv");
+  std::size_t finished_before = 0;
+  for (std::size_t k = 1; k < partial.size(); ++k) {
+    finished_before += partial[k][column(partial, "status")] == "finished";
+  }
+  EXPECT_LT(finished_before, 6u);
+
+  ASSERT_EQ(
+      run(exe() + " ensemble " + sweep + " --out " + dir / "killed" + " -j 2", dir / "again.log"),
+      0)
+      << test::file_bytes(dir / "again.log");
+  EXPECT_EQ(results(dir / "killed/ensemble.csv"), results(dir / "whole/ensemble.csv"));
+  // Every run's files are the uninterrupted run's, byte for byte, and a run with a checkpoint at
+  // the kill went on from it (two invocations) rather than from scratch.
+  std::size_t resumed = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir / "whole")) {
+    if (entry.path().filename() != "timeseries.csv") continue;
+    const fs::path rel = fs::relative(entry.path().parent_path(), dir / "whole");
+    EXPECT_EQ(test::file_bytes(entry.path().string()),
+              test::file_bytes((dir.path() / "killed" / rel / "timeseries.csv").string()))
+        << rel;
+    const auto summary = nlohmann::json::parse(
+        test::file_bytes((dir.path() / "killed" / rel / "summary.json").string()));
+    resumed += summary["performance"]["invocations"].get<int>() > 1;
+  }
+  EXPECT_GE(resumed, 1u);
+}
+
+TEST(Ensemble, AFailedRunIsRecordedAndTheOthersGoOn) {
+  test::ScratchDir dir("flowarrest-ensemble-test");
+  // A data file that does not exist for the runs at tau_ratio 0.5 only: they fail at set-up.
+  write_sweep(dir);
+  test::write_text(dir / "sweep.toml",
+                   "base = \"base.toml\"\n[seeds]\nfirst = 1\ncount = 2\n[set]\n"
+                   "\"run.t_max\" = 50.0\n[vary]\n\"stress.tau_ratio\" = [0.1, 0.5]\n"
+                   "\"system.n\" = [60, 1]\n");
+  const int status = run(
+      exe() + " ensemble " + dir / "sweep.toml" + " --out " + dir / "e" + " -j 2", dir / "e.log");
+  // system.n = 1 is refused by the sweep's validation before anything runs.
+  EXPECT_EQ(status, 2) << test::file_bytes(dir / "e.log");
+  EXPECT_NE(test::file_bytes(dir / "e.log").find("system.n"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "e/ensemble.csv"));
+
+  // A run that fails while running: a checkpoint of another run as its initial state, corrupted.
+  test::write_text(dir / "broken.bin", "FLOWARREST-CHECKPOINT\nbroken");
+  test::write_text(dir / "sweep.toml",
+                   "base = \"base.toml\"\n[seeds]\nfirst = 1\ncount = 2\n[set]\n"
+                   "\"run.t_max\" = 50.0\n[vary]\n\"initial.source\" = [\"random_gas\", "
+                   "\"checkpoint\"]\n\"initial.file\" = [\"" +
+                       dir / "broken.bin" + "\"]\n");
+  EXPECT_EQ(run(exe() + " ensemble " + dir / "sweep.toml" + " --out " + dir / "f" + " -j 2",
+                dir / "f.log"),
+            1)
+      << test::file_bytes(dir / "f.log");
+  const auto rows = results(dir / "f/ensemble.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  std::map<std::string, int> statuses;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    ++statuses[rows[k][column(rows, "status")]];
+    if (rows[k][column(rows, "status")] == "failed") {
+      EXPECT_NE(rows[k][column(rows, "error")].find("checkpoint"), std::string::npos);
+    }
+  }
+  EXPECT_EQ(statuses["finished"], 2);
+  EXPECT_EQ(statuses["failed"], 2);
+  // Started again, failed runs are skipped (exit 0: nothing failed this time) unless retried.
+  EXPECT_EQ(run(exe() + " ensemble " + dir / "sweep.toml" + " --out " + dir / "f", dir / "g.log"),
+            0)
+      << test::file_bytes(dir / "g.log");
+  EXPECT_EQ(run(exe() + " ensemble " + dir / "sweep.toml" + " --out " + dir / "f --retry-failed",
+                dir / "h.log"),
+            1);
+}
+
+TEST(Ensemble, StatsReadsTheEnsemble) {
+  test::ScratchDir dir("flowarrest-ensemble-test");
+  write_sweep(dir);
+  ASSERT_EQ(
+      run(exe() + " ensemble " + dir / "sweep.toml" + " --out " + dir / "e -q", dir / "e.log"), 0);
+  ASSERT_EQ(run(exe() + " stats " + dir / "e --no-figures", dir / "s.log"), 0)
+      << test::file_bytes(dir / "s.log");
+  const auto stats = nlohmann::json::parse(test::file_bytes(dir / "e/stats.json"));
+  ASSERT_TRUE(stats["groups"].contains("tau_ratio=0.1"));
+  EXPECT_EQ(stats["groups"]["tau_ratio=0.1"]["counts"]["runs"].get<int>(), 3);
+  EXPECT_TRUE(fs::exists(dir / "e/stats.md"));
+}
+
+}  // namespace
+}  // namespace flowarrest
