@@ -23,6 +23,8 @@ namespace {
 
 // Exit status after a checkpoint and a stop that was asked for (EX_TEMPFAIL: try again).
 constexpr int exit_stopped = 75;
+// Exit status of a run that a health check stopped (run/health_check.hpp).
+constexpr int exit_failed = 3;
 
 struct ExecuteOptions {
   bool quiet = false;
@@ -94,6 +96,13 @@ void execute(const ExecuteOptions& o,
                  step_end, t_end, dir);
     }
     throw CLI::RuntimeError(signal ? 128 + signal : exit_stopped);
+  }
+  if (result.reason == StopReason::failed) {
+    fmt::print(stderr,
+               "flowarrest: the run failed: {}\n{}/summary.json says so; its files keep the last "
+               "good row and checkpoint\n",
+               summary["outcome_reason"].get<std::string>(), dir);
+    throw CLI::RuntimeError(exit_failed);
   }
   if (!o.quiet) {
     const auto& a = summary["arrest"];

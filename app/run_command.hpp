@@ -3,6 +3,7 @@
 // continuation from the last checkpoint, and the list of configuration keys.
 //
 // Exit status: 0 when the run finished (t_max or arrest), 2 for bad input (nothing written),
+// 3 when a health check stopped a run gone numerically wrong (summary.json says why),
 // 130 / 143 after SIGINT / SIGTERM (a checkpoint was written), 75 after --stop-at-step or
 // --wall-limit (a checkpoint was written; `flowarrest resume DIR` continues).
 #pragma once

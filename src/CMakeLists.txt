@@ -25,7 +25,7 @@ add_library(flowarrest_engine
   run/compaction.cpp
   run/run_files.cpp
   run/memory_estimate.cpp
-  io/config.cpp run/timeseries.cpp io/snapshot_dump.cpp run/checkpoint.cpp run/protocol.cpp run/run_directory.cpp run/summary.cpp run/run_outcome.cpp run/run_job.cpp run/sweep.cpp run/ensemble.cpp
+  io/config.cpp run/timeseries.cpp io/snapshot_dump.cpp run/checkpoint.cpp run/protocol.cpp run/run_directory.cpp run/summary.cpp run/run_outcome.cpp run/health_check.cpp run/run_job.cpp run/sweep.cpp run/ensemble.cpp
 )
 target_include_directories(flowarrest_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flowarrest_engine PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "core/errors.hpp"
@@ -86,23 +87,14 @@ void check_overlaps(const Box& box, const Particles& p, const std::string& sourc
                     double max_overlap_fraction) {
   const std::size_t n = p.size();
   if (n < 2) return;
-  std::vector<Vec3> s(n), r(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    s[i] = box.fractional(p.position[i]);
-    for (int k = 0; k < 3; ++k) {
-      s[i][k] -= std::floor(s[i][k]);
-      if (s[i][k] >= 1.0) s[i][k] = 0.0;  // round-off of the subtraction
-    }
-    r[i] = box.cartesian(s[i]);
-  }
   const double cutoff = p.max_diameter();
   const Vec3 widths = box.perpendicular_widths();
   IVec3 bins;
   for (int k = 0; k < 3; ++k) bins[k] = static_cast<int>(std::clamp(widths[k] / cutoff, 1.0, 1e6));
-  // At most ~2 bins per sphere: a dilute gas in a huge cell would otherwise allocate a grid of
-  // empty bins. Fewer, larger bins still hold every overlapping pair in neighbouring bins.
+  // At most about one bin per sphere: a dilute gas in a huge cell would otherwise allocate a grid
+  // of empty bins. Fewer, larger bins still hold every overlapping pair in neighbouring bins.
   const auto bin_count = [&] { return static_cast<double>(bins.x()) * bins.y() * bins.z(); };
-  while (bin_count() > 2.0 * static_cast<double>(n) + 27.0) {
+  while (bin_count() > static_cast<double>(n) + 27.0) {
     int k = 0;
     bins.maxCoeff(&k);
     bins[k] = std::max(1, bins[k] / 2);
@@ -115,30 +107,42 @@ void check_overlaps(const Box& box, const Particles& p, const std::string& sourc
     offsets[k] = bins[k] >= 3 ? std::vector<int>{-1, 0, 1}
                               : (bins[k] == 2 ? std::vector<int>{0, 1} : std::vector<int>{0});
   }
-
   auto coordinate = [](double x, int count) {
     return std::min(static_cast<int>(x * count), count - 1);
   };
   auto index = [&](int a, int b, int c) {
-    return (static_cast<std::size_t>(a) * bins.y() + b) * bins.z() + c;
+    return static_cast<std::uint32_t>((static_cast<std::size_t>(a) * bins.y() + b) * bins.z() + c);
   };
-  const std::size_t total = static_cast<std::size_t>(bin_count());
-  std::vector<std::size_t> bin_of(n), start(total + 1, 0), members(n);
+
+  // The wrapped positions and their bins (32-bit indices: the check runs before the run's own
+  // allocations and should not add much to the peak; n is at most 1e8).
+  std::vector<Vec3> r(n);
+  std::vector<std::uint32_t> bin_of(n);
   for (std::size_t i = 0; i < n; ++i) {
-    bin_of[i] = index(coordinate(s[i].x(), bins.x()), coordinate(s[i].y(), bins.y()),
-                      coordinate(s[i].z(), bins.z()));
-    ++start[bin_of[i] + 1];
+    Vec3 s = box.fractional(p.position[i]);
+    for (int k = 0; k < 3; ++k) {
+      s[k] -= std::floor(s[k]);
+      if (s[k] >= 1.0) s[k] = 0.0;  // round-off of the subtraction
+    }
+    r[i] = box.cartesian(s);
+    bin_of[i] = index(coordinate(s.x(), bins.x()), coordinate(s.y(), bins.y()),
+                      coordinate(s.z(), bins.z()));
   }
+  const std::size_t total = static_cast<std::size_t>(bin_count());
+  std::vector<std::uint32_t> start(total + 1, 0), members(n);
+  for (std::size_t i = 0; i < n; ++i) ++start[bin_of[i] + 1];
   for (std::size_t b = 0; b < total; ++b) start[b + 1] += start[b];
   {
-    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[bin_of[i]]++] = i;
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members[fill[bin_of[i]]++] = static_cast<std::uint32_t>(i);
   }
 
   Offenders bad;
   for (std::size_t i = 0; i < n; ++i) {
-    const int own[3] = {coordinate(s[i].x(), bins.x()), coordinate(s[i].y(), bins.y()),
-                        coordinate(s[i].z(), bins.z())};
+    const std::uint32_t b_i = bin_of[i];
+    const int own[3] = {static_cast<int>(b_i / (bins.y() * bins.z())),
+                        static_cast<int>((b_i / bins.z()) % bins.y()),
+                        static_cast<int>(b_i % bins.z())};
     for (int da : offsets[0]) {
       for (int db : offsets[1]) {
         for (int dc : offsets[2]) {
@@ -150,8 +154,8 @@ void check_overlaps(const Box& box, const Particles& p, const std::string& sourc
             wrapped[k] = c[k] - image[k] * bins[k];
           }
           const Vec3 shift = box.image_shift(image);
-          const std::size_t b = index(wrapped[0], wrapped[1], wrapped[2]);
-          for (std::size_t m = start[b]; m < start[b + 1]; ++m) {
+          const std::uint32_t b = index(wrapped[0], wrapped[1], wrapped[2]);
+          for (std::uint32_t m = start[b]; m < start[b + 1]; ++m) {
             const std::size_t j = members[m];
             if (j <= i) continue;
             const Vec3 dr =

@@ -94,7 +94,12 @@ RunRecord inspect(const std::string& path) {
   if (fs::exists(summary, ec)) {
     try {
       r.summary = nlohmann::json::parse(read_text(summary));
-      if (r.summary.value("status", "") == "finished") r.state = RunState::finished;
+      const std::string status = r.summary.value("status", "");
+      if (status == "finished") r.state = RunState::finished;
+      if (status == "failed") {  // a health check stopped it
+        r.state = RunState::failed;
+        r.error = r.summary.value("outcome_reason", "");
+      }
     } catch (const nlohmann::json::exception&) {
       r.summary = nullptr;  // a summary is written atomically: unreadable means foreign
     }

@@ -9,6 +9,7 @@
 #include "measure/energy.hpp"
 #include "measure/measurements.hpp"
 #include "particles/initial_state.hpp"
+#include "run/health_check.hpp"
 #include "run/run_outcome.hpp"
 
 namespace flowarrest {
@@ -21,6 +22,8 @@ const char* to_string(StopReason reason) {
       return "arrested";
     case StopReason::interrupted:
       return "interrupted";
+    case StopReason::failed:
+      return "failed";
   }
   return "unknown";
 }
@@ -115,6 +118,7 @@ Protocol::Protocol(const RunConfig& config, Start start)
       detector_(config.arrest.threshold, config.arrest.hold_time),
       net_spec_(net_strain_spec(config.arrest)),
       started_(std::chrono::steady_clock::now()) {
+  initial_volume_ = sim_.state().box.volume();
   if (start.internals) {
     sim_.restore(std::move(*start.internals));
   } else {
@@ -131,6 +135,7 @@ Protocol::Protocol(const RunConfig& config, Checkpoint cp)
       net_spec_(net_strain_spec(config.arrest)),
       previous_stats_(cp.stats),
       started_(std::chrono::steady_clock::now()) {
+  initial_volume_ = sim_.state().box.volume();
   sim_.restore(std::move(cp.internals));
 }
 
@@ -173,7 +178,11 @@ Row Protocol::measure_row() {
   return row;
 }
 
-void Protocol::notify_row(std::initializer_list<ProtocolObserver*> observers) {
+bool Protocol::notify_row(std::initializer_list<ProtocolObserver*> observers) {
+  if (auto problem = health_problem(sim_.state(), sim_.spec(), contact_network(), initial_volume_)) {
+    failure_ = std::move(*problem);
+    return false;  // the state is not written: the last row and checkpoint are the last good ones
+  }
   const Row row = measure_row();
   if (state_.rows > 0) {
     const IntervalMean mean{static_cast<double>(state_.last_row_step) * config_.integration.dt,
@@ -186,6 +195,7 @@ void Protocol::notify_row(std::initializer_list<ProtocolObserver*> observers) {
   state_.last_row_integral = sim_.stress_control()->velocity_gradient_integral();
   ++state_.rows;
   for (ProtocolObserver* o : observers) o->on_row(*this, row);
+  return true;
 }
 
 std::optional<StopReason> Protocol::finished() const {
@@ -201,7 +211,7 @@ StopReason Protocol::run(std::initializer_list<ProtocolObserver*> observers,
                          const std::function<bool()>& stop_requested) {
   std::uint64_t snapshot_at = ~std::uint64_t{0}, checkpoint_at = ~std::uint64_t{0};
   if (state_.rows == 0) {
-    notify_row(observers);
+    if (!notify_row(observers)) return StopReason::failed;
     for (ProtocolObserver* o : observers) o->on_snapshot(*this);
     snapshot_at = step();
   }
@@ -216,11 +226,18 @@ StopReason Protocol::run(std::initializer_list<ProtocolObserver*> observers,
       break;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    sim_.step();
+    try {
+      sim_.step();
+    } catch (const SimulationError& e) {  // e.g. a cell too thin for the neighbour list
+      failure_ = e.what();
+      return StopReason::failed;
+    }
     step_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++steps_;
     const std::uint64_t s = step();
-    if (s % schedule_.output_every == 0 || s == schedule_.max_steps) notify_row(observers);
+    if ((s % schedule_.output_every == 0 || s == schedule_.max_steps) && !notify_row(observers)) {
+      return StopReason::failed;  // no snapshot or checkpoint of a state gone wrong
+    }
     if (schedule_.snapshot_every > 0 && s % schedule_.snapshot_every == 0) {
       for (ProtocolObserver* o : observers) o->on_snapshot(*this);
       snapshot_at = s;

@@ -66,7 +66,9 @@ class Protocol {
   // Runs until the run is finished or stop_requested() (asked before every step) returns true,
   // notifying the observers; a new run first writes row 0 and the first snapshot. Returns why it
   // stopped; at the end of a finished run a last snapshot and checkpoint are due, after a stop a
-  // checkpoint.
+  // checkpoint. A state that fails the health check (run/health_check.hpp), or a step that
+  // throws SimulationError, ends the run as failed with neither: the files keep the last good
+  // row and checkpoint, and failure() says why.
   StopReason run(std::initializer_list<ProtocolObserver*> observers,
                  const std::function<bool()>& stop_requested);
 
@@ -78,6 +80,8 @@ class Protocol {
   const ProtocolSchedule& schedule() const { return schedule_; }
   const Simulation& simulation() const { return sim_; }
   const ProtocolState& state() const { return state_; }
+  // Why the run failed, after run() returned StopReason::failed (else empty).
+  const std::string& failure() const { return failure_; }
   std::uint64_t step() const { return sim_.state().step; }
   double time() const { return static_cast<double>(step()) * config_.integration.dt; }
   // The contact network of the current state (built on first use at each step).
@@ -92,7 +96,9 @@ class Protocol {
  private:
   struct Start;
   Protocol(const RunConfig& config, Start start);
-  void notify_row(std::initializer_list<ProtocolObserver*> observers);
+  // Checks the state's health, then measures and hands the row to the observers; false (and
+  // failure_ set) when the state has gone wrong.
+  bool notify_row(std::initializer_list<ProtocolObserver*> observers);
 
   RunConfig config_;
   ProtocolSchedule schedule_;
@@ -103,6 +109,9 @@ class Protocol {
   ContactNetwork network_;
   std::uint64_t network_step_ = ~std::uint64_t{0};
   RunStats previous_stats_;  // of the earlier invocations
+  // The health check's reference: the volume where this invocation started.
+  double initial_volume_ = 0.0;
+  std::string failure_;  // why the run failed (StopReason::failed)
   double step_seconds_ = 0.0;
   std::uint64_t steps_ = 0;
   std::chrono::steady_clock::time_point started_;

@@ -52,6 +52,7 @@ enum class StopReason {
   t_max,        // reached run.t_max
   arrested,     // arrest confirmed and run.stop_at_arrest
   interrupted,  // a stop was requested (SIGINT, SIGTERM, or a step limit)
+  failed,       // a health check failed (run/health_check.hpp): the state went numerically wrong
 };
 const char* to_string(StopReason reason);
 

@@ -41,13 +41,18 @@ void RunDirectory::check_new(const std::string& path, bool overwrite) {
                             : std::string()));
   }
   // A run killed before its first checkpoint (in its first fraction of a second) has no result
-  // and cannot be resumed: starting it afresh loses nothing, so it needs no --force.
-  if (!has_checkpoint) return;
-  if (!overwrite) {
+  // and cannot be resumed: starting it afresh loses nothing, so it needs no --force. One that
+  // wrote a summary (it failed before its first checkpoint) keeps that record unless --force.
+  const bool has_summary = fs::exists(join(path, "summary.json"), ec);
+  if (overwrite || (!has_checkpoint && !has_summary)) return;
+  if (has_checkpoint) {
     throw InputError("--out", path,
                      "holds a run (use --force to replace it, or `flowarrest resume " + path +
                          "` to continue it)");
   }
+  throw InputError("--out", path,
+                   "holds a run that ended before its first checkpoint, with its summary.json "
+                   "(use --force to replace it)");
 }
 
 RunDirectory::RunDirectory(std::string path, TimeSeriesWriter timeseries)
@@ -105,7 +110,8 @@ void RunDirectory::on_checkpoint(Protocol& protocol) {
 
 nlohmann::json RunDirectory::finish(const Protocol& protocol, StopReason reason) {
   timeseries_.sync();
-  if (reason != StopReason::interrupted) {
+  // No final state of a run stopped on request (it goes on) or gone numerically wrong.
+  if (reason != StopReason::interrupted && reason != StopReason::failed) {
     const State& s = protocol.simulation().state();
     write_lammps_data(join(path_, "final.data"), s.box, s.particles,
                       fmt::format("flowarrest final state, step {}", s.step));

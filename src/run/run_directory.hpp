@@ -23,9 +23,10 @@ namespace flowarrest {
 class RunDirectory : public ProtocolObserver {
  public:
   // Throws InputError unless `path` is absent or empty, or holds a run (the marker) that either
-  // has no checkpoint.bin (killed before its first checkpoint: no result to lose, so no
-  // overwrite is needed) or may be replaced (overwrite). A directory without the marker is
-  // refused either way. A check before anything runs, so that bad input leaves nothing behind.
+  // has neither checkpoint.bin nor summary.json (killed before its first checkpoint: no result
+  // to lose, so no overwrite is needed) or may be replaced (overwrite). A directory without the
+  // marker is refused either way. A check before anything runs, so that bad input leaves
+  // nothing behind.
   static void check_new(const std::string& path, bool overwrite);
   // Creates the directory (replacing the run's files of an old run that check_new accepts, and
   // only those: run/run_files.hpp) and writes the marker, config.toml and the header of

@@ -121,9 +121,14 @@ nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const Ti
   j["program"] = "flowarrest";
   j["version"] = flowarrest_version();
   j["checkpoint_format"] = checkpoint_format_version;
-  j["status"] = reason == StopReason::interrupted ? "interrupted" : "finished";
+  j["status"] = reason == StopReason::interrupted ? "interrupted"
+                : reason == StopReason::failed    ? "failed"
+                                                  : "finished";
   j["stop_reason"] = to_string(reason);
-  const OutcomeVerdict verdict = classify_run(c.arrest, a, protocol.state().net_arrest);
+  const OutcomeVerdict verdict =
+      reason == StopReason::failed
+          ? OutcomeVerdict{RunOutcome::failed, protocol.failure()}
+          : classify_run(c.arrest, a, protocol.state().net_arrest);
   j["outcome"] = to_string(verdict.outcome);
   j["outcome_reason"] = verdict.reason;
   j["censored"] = verdict.outcome != RunOutcome::arrested;

@@ -5,7 +5,8 @@ flowarrest_test(run_unit_test unit
   io_test.cpp
   memory_estimate_test.cpp
   run_directory_test.cpp
-  sweep_test.cpp)
+  sweep_test.cpp
+  health_check_test.cpp)
 target_compile_definitions(run_unit_test PRIVATE FLOWARREST_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 flowarrest_test(run_validation_test validation
   protocol_test.cpp
@@ -24,3 +25,8 @@ flowarrest_test(ensemble_cli_test unit
   ensemble_cli_test.cpp)
 target_compile_definitions(ensemble_cli_test PRIVATE FLOWARREST_EXE="$<TARGET_FILE:flowarrest>")
 add_dependencies(ensemble_cli_test flowarrest)
+# Health checks of runs that go wrong, through the built program.
+flowarrest_test(health_cli_test unit
+  health_cli_test.cpp)
+target_compile_definitions(health_cli_test PRIVATE FLOWARREST_EXE="$<TARGET_FILE:flowarrest>")
+add_dependencies(health_cli_test flowarrest)

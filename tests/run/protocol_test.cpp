@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <iostream>
 
 #include "run/timeseries.hpp"
@@ -82,8 +83,13 @@ TEST(Protocol, LowShearStressArrests) {
   // falls below 1e-9 only after some 1e4-1e5 tau0 (docs/stress_control.md), too long for a test.
   const Result r = run_protocol(
       "[system]\nn = 400\nseed = 2\n[stress]\ntau_ratio = 0.1\n[run]\nt_max = 30000\n"
-      "[cell]\nshear_drag = 2e-3\n[arrest]\nhold_time = 200\n");
+      "[cell]\nshear_drag = 2e-3\n[arrest]\ncriterion = \"gamma_dot\"\nhold_time = 200\n");
   EXPECT_EQ(r.summary["outcome"], "arrested");
+  // The net-strain criterion saw the strain stop long before the paper's t_c: the drag-set delay
+  // of docs/arrest.md.
+  const double t_stop = r.summary["arrest"]["t_stop"].get<double>();
+  EXPECT_LT(r.summary["arrest"]["t_arrest"].get<double>(), r.summary["arrest"]["t_c"].get<double>());
+  EXPECT_LT(t_stop, r.summary["arrest"]["t_arrest"].get<double>());
   EXPECT_EQ(r.summary["stop_reason"], "arrested");
   EXPECT_FALSE(r.summary["censored"].get<bool>());
   const double t_c = r.summary["arrest"]["t_c"].get<double>();
@@ -132,12 +138,15 @@ TEST(Protocol, HighShearStressStillFlowsAtTheEnd) {
 }
 
 // With the default drags (no shear drag) an arrested packing and the cell keep oscillating
-// elastically: gamma_dot, a norm, stays above the arrest threshold, while the net rate of the
-// late window is an order of magnitude lower and far below any flow (docs/stress_control.md).
+// elastically: gamma_dot, a norm, stays above the paper's threshold, so its criterion never
+// confirms arrest, while the net rate of the late window is an order of magnitude lower and far
+// below any flow (docs/arrest.md).
 TEST(Protocol, ArrestedPackingWithoutShearDragOscillatesAboutNoNetStrain) {
-  const Result r =
-      run_protocol("[system]\nn = 400\nseed = 2\n[stress]\ntau_ratio = 0.1\n[run]\nt_max = 6000\n");
-  EXPECT_EQ(r.summary["outcome"], "flowing");  // the arrest threshold 1e-9 is not reached
+  const Result r = run_protocol(
+      "[system]\nn = 400\nseed = 2\n[stress]\ntau_ratio = 0.1\n[run]\nt_max = 6000\n"
+      "stop_at_arrest = false\n[arrest]\ncriterion = \"gamma_dot\"\n");
+  EXPECT_TRUE(r.summary["arrest"]["t_c"].is_null());  // the arrest threshold 1e-9 is not reached
+  EXPECT_EQ(r.summary["outcome"], "undecided");       // the paper's criterion decides here
   const auto& late = r.summary["late_time_means"];
   const double mean = late["gamma_dot"].get<double>(), net = late["net_gamma_dot"].get<double>();
   EXPECT_GT(mean, 1e-9);
@@ -147,6 +156,58 @@ TEST(Protocol, ArrestedPackingWithoutShearDragOscillatesAboutNoNetStrain) {
       fmt::format("N = 400, tau_a/p_a = 0.1, default drags: late (t > {}) gamma_dot {:.2e}, "
                   "net {:.2e}, phi {:.4f}",
                   late["t_from"].get<double>(), mean, net, late["phi"].get<double>()));
+}
+
+// The same packing with the default criterion: arrested by the net strain over arrest.window,
+// with no shear drag, and its back-dated arrest time where the strain (rebuilt here from the time
+// series' l_* columns) stopped moving.
+TEST(Protocol, ArrestedPackingWithoutShearDragIsArrestedByTheNetStrain) {
+  const Result r = run_protocol(
+      "[system]\nn = 400\nseed = 2\n[stress]\ntau_ratio = 0.1\n[run]\nt_max = 10000\n");
+  ASSERT_EQ(r.summary["outcome"], "arrested") << r.summary["outcome_reason"];
+  EXPECT_EQ(r.summary["stop_reason"], "arrested");
+  const auto& a = r.summary["arrest"];
+  const double t_arrest = a["t_arrest"].get<double>(), t_stop = a["t_stop"].get<double>();
+  const double window = a["window"].get<double>(), tolerance = a["plateau_tolerance"].get<double>();
+  EXPECT_DOUBLE_EQ(r.summary["t"].get<double>(), t_arrest);
+  EXPECT_LT(a["net_shear_rate"].get<double>(), a["net_threshold"].get<double>());
+  EXPECT_GT(t_stop, 500.0);  // after the compaction
+  // Before the criterion fired: by about one window after a sharp stop, by less when the
+  // packing creeps to a stop (here: a net rate falling slowly through 1e-8).
+  EXPECT_LT(t_stop, t_arrest);
+  EXPECT_GE(t_arrest, window);
+  // The strain (int L dt, rebuilt from the rows' interval means l_*, L upper triangular): within
+  // the tolerance of its final value from t_stop on, in shear and in volume, and not just before.
+  const auto t = r.series.values("t");
+  const char* const names[6] = {"l_xx", "l_yy", "l_zz", "l_xy", "l_xz", "l_yz"};
+  const int index[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+  std::vector<Mat3> strain(t.size(), Mat3::Zero());
+  for (int c = 0; c < 6; ++c) {
+    const auto l = r.series.values(names[c]);
+    for (std::size_t k = 1; k < t.size(); ++k) {
+      strain[k](index[c][0], index[c][1]) =
+          strain[k - 1](index[c][0], index[c][1]) + l[k] * (t[k] - t[k - 1]);
+    }
+  }
+  const auto distance = [&](std::size_t k) {
+    const Mat3 d = strain[k] - strain.back();
+    const Mat3 sym = 0.5 * (d + d.transpose());
+    const Mat3 dev = sym - sym.trace() / 3.0 * Mat3::Identity();
+    return std::max(std::sqrt(0.5 * (dev.array() * dev.array()).sum()), std::abs(d.trace()));
+  };
+  double before = 0.0, after = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] >= t_stop) after = std::max(after, distance(k));
+    if (t[k] < t_stop && t[k] >= t_stop - 100.0) before = std::max(before, distance(k));
+  }
+  EXPECT_LE(after, tolerance * (1.0 + 1e-6));
+  EXPECT_GT(before, 0.5 * tolerance);
+  const auto& at = r.summary["state_at_arrest"];
+  EXPECT_GT(at["phi"].get<double>(), 0.55);
+  report(fmt::format("N = 400, tau_a/p_a = 0.1, no shear drag: t_stop = {}, t_arrest = {}, net "
+                     "shear rate {:.2e}; phi {:.4f}, z {:.3f}",
+                     t_stop, t_arrest, a["net_shear_rate"].get<double>(), at["phi"].get<double>(),
+                     at["z"].get<double>()));
 }
 
 // The other initial states: a LAMMPS data file and another run's checkpoint (a packing put

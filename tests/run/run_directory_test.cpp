@@ -121,6 +121,11 @@ TEST(RunDirectory, ARunKilledBeforeItsFirstCheckpointStartsAfreshWithoutForce) {
   RunDirectory::create(run, again, false);
   EXPECT_NE(test::file_bytes(run + "/config.toml").find("seed = 77"), std::string::npos);
   EXPECT_EQ(test::file_bytes(run + "/notes.txt"), "mine");
+  // A run that failed before its first checkpoint left its summary: kept unless --force.
+  test::write_text(run + "/summary.json", "{\"outcome\": \"failed\"}");
+  EXPECT_NE(error_of([&] { RunDirectory::check_new(run, false); }).find("--force"),
+            std::string::npos);
+  EXPECT_NO_THROW(RunDirectory::check_new(run, true));
   // With a checkpoint it is a run that can be resumed: replacing it needs --force, and the
   // message says how to continue it.
   test::write_text(run + "/checkpoint.bin", "checkpoint");

@@ -1,0 +1,73 @@
+// Runs that go numerically wrong stop as failed, with the reason in summary.json, a non-zero exit
+// status, and their last good checkpoint kept (docs/reliability.md).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "run/checkpoint.hpp"
+#include "run_test_helpers.hpp"
+
+namespace flowarrest {
+namespace {
+namespace fs = std::filesystem;
+
+int run(const test::ScratchDir& dir, const std::string& args) {
+  const std::string command =
+      std::string(FLOWARREST_EXE) + " " + args + " >'" + dir / "out.txt" + "' 2>&1";
+  const int raw = std::system(command.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+nlohmann::json summary(const std::string& dir) {
+  return nlohmann::json::parse(test::file_bytes(dir + "/summary.json"));
+}
+
+TEST(Health, ABlowUpFromADensePackingStopsAsFailedAndKeepsItsCheckpoint) {
+  test::ScratchDir dir;
+  test::write_text(dir / "dense.toml",
+                   "[system]\nn = 300\nseed = 4\n[stress]\ntau_ratio = 0.2\n[run]\nt_max = 1000\n"
+                   "output_interval = 5\n");
+  ASSERT_EQ(run(dir, "run " + dir / "dense.toml" + " --out " + dir / "dense" + " -q"), 0)
+      << test::file_bytes(dir / "out.txt");
+  // The packing with a time step fifty times the paper's.
+  test::write_text(dir / "blowup.toml",
+                   "[initial]\nsource = \"checkpoint\"\nfile = \"" + dir / "dense/checkpoint.bin" +
+                       "\"\n[stress]\ntau_ratio = 0.2\n[integration]\ndt = 1.0\n[run]\n"
+                       "t_max = 2000\noutput_interval = 1\ncheckpoint_interval = 2\n");
+  ASSERT_EQ(run(dir, "run " + dir / "blowup.toml" + " --out " + dir / "blowup"), 3)
+      << test::file_bytes(dir / "out.txt");
+  EXPECT_NE(test::file_bytes(dir / "out.txt").find("the run failed"), std::string::npos);
+  const auto s = summary(dir / "blowup");
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_EQ(s["outcome"], "failed");
+  EXPECT_EQ(s["stop_reason"], "failed");
+  EXPECT_NE(s["outcome_reason"].get<std::string>().find("per step"), std::string::npos)
+      << s["outcome_reason"];
+  EXPECT_FALSE(fs::exists(dir / "blowup/final.data"));
+  // The last checkpoint is of a state that passed the check, and reads back.
+  ASSERT_TRUE(fs::exists(dir / "blowup/checkpoint.bin"));
+  const Checkpoint cp = read_checkpoint(dir / "blowup/checkpoint.bin");
+  EXPECT_LT(cp.state.step, s["step"].get<std::uint64_t>() + 1);
+  for (const Vec3& v : cp.state.particles.velocity) EXPECT_TRUE(v.allFinite());
+}
+
+TEST(Health, ACellTooThinForTheListStopsWithASummary) {
+  // Ten spheres flowing at a high shear stress flatten the cell (docs/reliability.md).
+  test::ScratchDir dir;
+  test::write_text(dir / "thin.toml",
+                   "[system]\nn = 10\nseed = 4\n[stress]\ntau_ratio = 0.45\n[run]\nt_max = 20000\n"
+                   "output_interval = 5\n");
+  ASSERT_EQ(run(dir, "run " + dir / "thin.toml" + " --out " + dir / "thin -q"), 3)
+      << test::file_bytes(dir / "out.txt");
+  const auto s = summary(dir / "thin");
+  EXPECT_EQ(s["outcome"], "failed");
+  EXPECT_NE(s["outcome_reason"].get<std::string>().find("thick"), std::string::npos)
+      << s["outcome_reason"];
+}
+
+}  // namespace
+}  // namespace flowarrest
