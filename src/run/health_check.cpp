@@ -38,9 +38,10 @@ std::optional<std::string> health_problem(const State& s, const SimulationSpec& 
     const double overlap = p.radius[i] + p.radius[j] - network.branch[c].norm();
     const double smaller = std::min(p.diameter[i], p.diameter[j]);
     if (overlap > limits.max_overlap_fraction * smaller) {
-      return fmt::format("spheres {} and {} overlap by {:.3g} d, more than {} of the smaller "
-                         "diameter (step {})",
-                         p.id[i], p.id[j], overlap, limits.max_overlap_fraction, s.step);
+      return fmt::format(
+          "spheres {} and {} overlap by {:.3g} d, more than {} of the smaller "
+          "diameter (step {})",
+          p.id[i], p.id[j], overlap, limits.max_overlap_fraction, s.step);
     }
   }
   return std::nullopt;

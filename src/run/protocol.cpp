@@ -9,7 +9,9 @@
 #include "measure/energy.hpp"
 #include "measure/measurements.hpp"
 #include "particles/initial_state.hpp"
+#include "particles/state_checks.hpp"
 #include "run/health_check.hpp"
+#include "run/memory_estimate.hpp"
 #include "run/run_outcome.hpp"
 
 namespace flowarrest {
@@ -77,6 +79,8 @@ Protocol::Protocol(const RunConfig& config)
     : Protocol(config, [&] {
         Start start;
         if (config.initial.source == "random_gas") {
+          // Before anything is allocated: a run far too large for the machine is refused.
+          check_memory(config.system.n, machine_memory_bytes());
           GasSpec gas;
           gas.n = config.system.n;
           gas.volume_fraction = config.initial.volume_fraction;
@@ -88,11 +92,14 @@ Protocol::Protocol(const RunConfig& config)
           start.state = State{s.box, std::move(s.particles), 0};
         } else if (config.initial.source == "data") {
           DataFileState s = read_lammps_data(config.initial.file);
+          check_memory(s.particles.size(), machine_memory_bytes());
+          check_starting_state(s.box, s.particles, config.initial.file);
           start.state = State{s.box, std::move(s.particles), 0};
         } else if (config.initial.source == "checkpoint") {
           // The state of another run with the clock restarted: spheres, springs and cell velocity
           // carry on; the step counter, the sort schedule and the integral of L dt start from zero.
           Checkpoint cp = read_checkpoint(config.initial.file);
+          check_starting_state(cp.state.box, cp.state.particles, config.initial.file);
           start.state = std::move(cp.state);
           start.state.step = 0;
           Simulation::Internals in = std::move(cp.internals);
@@ -179,7 +186,8 @@ Row Protocol::measure_row() {
 }
 
 bool Protocol::notify_row(std::initializer_list<ProtocolObserver*> observers) {
-  if (auto problem = health_problem(sim_.state(), sim_.spec(), contact_network(), initial_volume_)) {
+  if (auto problem =
+          health_problem(sim_.state(), sim_.spec(), contact_network(), initial_volume_)) {
     failure_ = std::move(*problem);
     return false;  // the state is not written: the last row and checkpoint are the last good ones
   }

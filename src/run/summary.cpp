@@ -125,10 +125,9 @@ nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const Ti
                 : reason == StopReason::failed    ? "failed"
                                                   : "finished";
   j["stop_reason"] = to_string(reason);
-  const OutcomeVerdict verdict =
-      reason == StopReason::failed
-          ? OutcomeVerdict{RunOutcome::failed, protocol.failure()}
-          : classify_run(c.arrest, a, protocol.state().net_arrest);
+  const OutcomeVerdict verdict = reason == StopReason::failed
+                                     ? OutcomeVerdict{RunOutcome::failed, protocol.failure()}
+                                     : classify_run(c.arrest, a, protocol.state().net_arrest);
   j["outcome"] = to_string(verdict.outcome);
   j["outcome_reason"] = verdict.reason;
   j["censored"] = verdict.outcome != RunOutcome::arrested;

@@ -69,5 +69,29 @@ TEST(Health, ACellTooThinForTheListStopsWithASummary) {
       << s["outcome_reason"];
 }
 
+TEST(Health, StatesThatCannotRunAreRefusedBeforeAnythingIsWritten) {
+  test::ScratchDir dir;
+  test::write_text(dir / "base.toml", "[system]\nn = 300\n[run]\nt_max = 100\n");
+  // More spheres than the machine's memory holds (1e8: ~200 GB).
+  EXPECT_EQ(run(dir, "run " + dir / "base.toml" + " --out " + dir / "big --set system.n=100000000"),
+            2);
+  EXPECT_NE(test::file_bytes(dir / "out.txt").find("system.n = '100000000'"), std::string::npos)
+      << test::file_bytes(dir / "out.txt");
+  EXPECT_NE(test::file_bytes(dir / "out.txt").find("GB"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "big"));
+  // Two atoms of a data file at the same spot (they would blow the packing apart, in NaN).
+  test::write_text(dir / "coincident.data",
+                   "LAMMPS data\n\n3 atoms\n1 atom types\n0 10 xlo xhi\n0 10 ylo yhi\n"
+                   "0 10 zlo zhi\n\nAtoms # sphere\n\n1 1 1.0 1.9098593 1 1 1\n"
+                   "2 1 1.0 1.9098593 1 1 1\n3 1 1.0 1.9098593 5 5 5\n");
+  EXPECT_EQ(
+      run(dir, "run " + dir / "base.toml" + " --out " + dir / "co --set initial.source=data " +
+                   "--set initial.file=" + dir / "coincident.data"),
+      2);
+  EXPECT_NE(test::file_bytes(dir / "out.txt").find("atoms 1 and 2"), std::string::npos)
+      << test::file_bytes(dir / "out.txt");
+  EXPECT_FALSE(fs::exists(dir / "co"));
+}
+
 }  // namespace
 }  // namespace flowarrest

@@ -7,10 +7,10 @@
 #include <string>
 
 #include "core/errors.hpp"
-#include "run/checkpoint.hpp"
 #include "io/snapshot_dump.hpp"
-#include "run/timeseries.hpp"
+#include "run/checkpoint.hpp"
 #include "run/protocol.hpp"
+#include "run/timeseries.hpp"
 #include "run_test_helpers.hpp"
 
 namespace flowarrest {

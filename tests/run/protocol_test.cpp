@@ -10,9 +10,9 @@
 #include <cmath>
 #include <iostream>
 
-#include "run/timeseries.hpp"
 #include "measure/packing.hpp"
 #include "run/run_directory.hpp"
+#include "run/timeseries.hpp"
 #include "run_test_helpers.hpp"
 
 namespace flowarrest {
@@ -88,7 +88,8 @@ TEST(Protocol, LowShearStressArrests) {
   // The net-strain criterion saw the strain stop long before the paper's t_c: the drag-set delay
   // of docs/arrest.md.
   const double t_stop = r.summary["arrest"]["t_stop"].get<double>();
-  EXPECT_LT(r.summary["arrest"]["t_arrest"].get<double>(), r.summary["arrest"]["t_c"].get<double>());
+  EXPECT_LT(r.summary["arrest"]["t_arrest"].get<double>(),
+            r.summary["arrest"]["t_c"].get<double>());
   EXPECT_LT(t_stop, r.summary["arrest"]["t_arrest"].get<double>());
   EXPECT_EQ(r.summary["stop_reason"], "arrested");
   EXPECT_FALSE(r.summary["censored"].get<bool>());
@@ -204,10 +205,11 @@ TEST(Protocol, ArrestedPackingWithoutShearDragIsArrestedByTheNetStrain) {
   EXPECT_GT(before, 0.5 * tolerance);
   const auto& at = r.summary["state_at_arrest"];
   EXPECT_GT(at["phi"].get<double>(), 0.55);
-  report(fmt::format("N = 400, tau_a/p_a = 0.1, no shear drag: t_stop = {}, t_arrest = {}, net "
-                     "shear rate {:.2e}; phi {:.4f}, z {:.3f}",
-                     t_stop, t_arrest, a["net_shear_rate"].get<double>(), at["phi"].get<double>(),
-                     at["z"].get<double>()));
+  report(
+      fmt::format("N = 400, tau_a/p_a = 0.1, no shear drag: t_stop = {}, t_arrest = {}, net "
+                  "shear rate {:.2e}; phi {:.4f}, z {:.3f}",
+                  t_stop, t_arrest, a["net_shear_rate"].get<double>(), at["phi"].get<double>(),
+                  at["z"].get<double>()));
 }
 
 // The other initial states: a LAMMPS data file and another run's checkpoint (a packing put

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "run/checkpoint.hpp"
 #include "io/config.hpp"
+#include "run/checkpoint.hpp"
 #include "run/protocol.hpp"
 #include "run/run_directory.hpp"
 #include "run_test_helpers.hpp"
