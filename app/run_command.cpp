@@ -15,6 +15,7 @@
 #include "run/checkpoint.hpp"
 #include "run/protocol.hpp"
 #include "run/run_directory.hpp"
+#include "run/run_files.hpp"
 #include "run/run_job.hpp"
 #include "signals.hpp"
 
@@ -137,13 +138,24 @@ void run(const RunOptions& o) {
 
 void resume(const ResumeOptions& o) {
   const std::string path = RunDirectory::checkpoint_path(o.dir);
+  const std::string toml = (std::filesystem::path(o.dir) / "config.toml").string();
   if (!std::filesystem::exists(path)) {
-    throw InputError("resume", o.dir, "holds no checkpoint.bin (not a run directory?)");
+    if (!has_run_marker(o.dir) || !std::filesystem::exists(toml)) {
+      throw InputError("resume", o.dir, "holds no checkpoint.bin (not a run directory?)");
+    }
+    // Killed before its first checkpoint: nothing to go on from, so the run starts again from its
+    // config.toml (with the --set changes).
+    RunConfig config = read_config_file(toml);
+    for (const std::string& s : o.sets) apply_override(config, s, resumable_keys());
+    validate(config);
+    execute(o.execute, [&](ProtocolObserver* progress, const StopRequest& stop) {
+      return start_job(config, o.dir, /*overwrite=*/true, progress, stop);
+    });
+    return;
   }
   Checkpoint checkpoint = read_checkpoint(path);
   // The run directory's config.toml, as the person may have edited it, with the --set changes:
   // only the resumable keys may differ from the checkpoint's.
-  const std::string toml = (std::filesystem::path(o.dir) / "config.toml").string();
   RunConfig wanted = std::filesystem::exists(toml)
                          ? read_config_file(toml)
                          : parse_config(checkpoint.config_toml, path + " (config)");

@@ -11,7 +11,7 @@ the rows' interval means l_*, and
 - re-evaluates the net-strain criterion for a grid of windows and thresholds on the same
   histories (criterion_grid.csv): how many runs each setting calls arrested, how long after the
   strain stopped (t_arrest - t_stop), and false arrests (runs whose strain moves on by more than
-  1e-3 after the criterion fired);
+  1e-3 after the criterion fired), and the delay after a common reference stop;
 - for arrested runs without a shear drag, which cell mode carries the residual gamma_dot after the
   strain stopped (residual_modes.csv: the standard deviation of each component of L, the mean
   gamma_dot, rattler fraction, translational and rotational kinetic energy);
@@ -34,6 +34,10 @@ L_COLUMNS = ["l_xx", "l_yy", "l_zz", "l_xy", "l_xz", "l_yz"]
 WINDOWS = [500.0, 1000.0, 2000.0, 4000.0]
 THRESHOLDS = [3e-9, 1e-8, 3e-8, 1e-7]
 FALSE_ARREST_STRAIN = 1e-3
+# The reference stop of a run: where its strain came within this of its value at t_max, if that
+# was at least REFERENCE_QUIET before t_max.
+REFERENCE_TOLERANCE = 2e-5
+REFERENCE_QUIET = 2000.0
 
 
 def write_atomically(path, write):
@@ -132,6 +136,13 @@ def transition_table(e):
 
 
 def criterion_grid(histories):
+    """Each setting against one reference stop per run: where the strain came within
+    REFERENCE_TOLERANCE of its value at the end of the run (t_max), for runs whose strain moved
+    less than that over their last REFERENCE_QUIET tau0 (stopped by then)."""
+    for h in histories:
+        t, integral = h["t"], h["integral"]
+        h["t_ref"] = plateau_start(t, integral, len(t) - 1, REFERENCE_TOLERANCE)
+        h["stopped"] = h["t_ref"] <= t[-1] - REFERENCE_QUIET
     rows = []
     for window in WINDOWS:
         for threshold in THRESHOLDS:
@@ -146,9 +157,12 @@ def criterion_grid(histories):
                 if later.max() > FALSE_ARREST_STRAIN:
                     false += 1
                     continue
-                delays.append(t_a - plateau_start(t, integral, k, threshold * window))
+                if h["stopped"]:
+                    delays.append(t_a - h["t_ref"])
+            stopped = sum(h["stopped"] for h in histories)
             rows.append({"window": window, "threshold": threshold, "runs": len(histories),
-                         "arrested": arrested, "false_arrests": false,
+                         "stopped_by_t_max": stopped, "arrested": arrested,
+                         "false_arrests": false,
                          "delay_median": float(np.median(delays)) if delays else math.nan,
                          "delay_max": float(np.max(delays)) if delays else math.nan})
     return pd.DataFrame(rows)

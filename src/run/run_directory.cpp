@@ -67,11 +67,15 @@ RunDirectory RunDirectory::create(const std::string& path, const RunConfig& conf
   if (fs::exists(path, ec) && !fs::is_empty(path, ec)) remove_run_files(path);
   fs::create_directories(fs::path(path) / "snapshots");
   write_run_marker(path);
+  write_config(path, config);
+  return RunDirectory(path, TimeSeriesWriter::create(join(path, "timeseries.csv")));
+}
+
+void RunDirectory::write_config(const std::string& path, const RunConfig& config) {
   write_file_atomically(join(path, "config.toml"), [&](std::ostream& out) {
     out << "# flowarrest " << flowarrest_version() << ": the full configuration of this run\n"
         << to_toml(config);
   });
-  return RunDirectory(path, TimeSeriesWriter::create(join(path, "timeseries.csv")));
 }
 
 RunDirectory RunDirectory::reopen(const std::string& path, std::uint64_t timeseries_bytes) {

@@ -36,6 +36,9 @@ class RunDirectory : public ProtocolObserver {
   // killed writers removed, and the marker added if the run predates it.
   static RunDirectory reopen(const std::string& path, std::uint64_t timeseries_bytes);
   static std::string checkpoint_path(const std::string& path);
+  // config.toml: the full config the run goes on with (rewritten on resume, so that it never
+  // describes a run that did not happen).
+  static void write_config(const std::string& path, const RunConfig& config);
 
   void on_row(const Protocol& protocol, const Row& row) override;
   void on_snapshot(Protocol& protocol) override;

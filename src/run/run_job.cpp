@@ -69,6 +69,7 @@ JobResult resume_job(const RunConfig& config, Checkpoint checkpoint, const std::
                      ProtocolObserver* extra, const StopRequest& stop_requested) {
   RunDirectory dir = RunDirectory::reopen(path, checkpoint.timeseries_bytes);
   Protocol protocol(config, std::move(checkpoint));
+  RunDirectory::write_config(path, config);
   return execute(protocol, dir, extra, stop_requested);
 }
 

@@ -93,5 +93,49 @@ TEST(Health, StatesThatCannotRunAreRefusedBeforeAnythingIsWritten) {
   EXPECT_FALSE(fs::exists(dir / "co"));
 }
 
+TEST(Resume, ADirectoryKilledBeforeItsFirstCheckpointStartsAfresh) {
+  test::ScratchDir dir;
+  test::write_text(dir / "base.toml",
+                   "[system]\nn = 100\nseed = 3\n[run]\nt_max = 200\ncheckpoint_interval = 0\n");
+  ASSERT_EQ(run(dir, "run " + dir / "base.toml" + " --out " + dir / "whole -q"), 0);
+  ASSERT_EQ(run(dir, "run " + dir / "base.toml" + " --out " + dir / "killed -q"), 0);
+  // What a kill in the first fraction of a second leaves: the marker, config.toml, a header.
+  fs::remove(dir / "killed/checkpoint.bin");
+  fs::remove(dir / "killed/summary.json");
+  fs::remove(dir / "killed/final.data");
+  test::write_text(dir / "killed/timeseries.csv",
+                   test::file_bytes(dir / "whole/timeseries.csv").substr(0, 40));
+  ASSERT_EQ(run(dir, "resume " + dir / "killed -q"), 0) << test::file_bytes(dir / "out.txt");
+  EXPECT_EQ(test::file_bytes(dir / "killed/timeseries.csv"),
+            test::file_bytes(dir / "whole/timeseries.csv"));
+  EXPECT_EQ(test::file_bytes(dir / "killed/final.data"),
+            test::file_bytes(dir / "whole/final.data"));
+}
+
+TEST(Resume, AnEditedConfigIsRefusedUnlessTheKeyMayChange) {
+  test::ScratchDir dir;
+  test::write_text(dir / "base.toml", "[system]\nn = 100\nseed = 3\n[run]\nt_max = 200\n");
+  ASSERT_EQ(run(dir, "run " + dir / "base.toml" + " --out " + dir / "r -q --stop-at-step 5000"),
+            75);
+  const std::string config = test::file_bytes(dir / "r/config.toml");
+  std::string edited = config;
+  edited.replace(edited.find("mu_s = 1.0"), 10, "mu_s = 0.5");
+  test::write_text(dir / "r/config.toml", edited);
+  EXPECT_EQ(run(dir, "resume " + dir / "r -q"), 2);
+  const std::string message = test::file_bytes(dir / "out.txt");
+  EXPECT_NE(message.find("contact.mu_s = '0.5'"), std::string::npos) << message;
+  EXPECT_NE(message.find("differs from the run's checkpoint"), std::string::npos) << message;
+  // run.t_max may change on resume: the edit is applied.
+  edited = config;
+  edited.replace(edited.find("t_max = 200.0"), 13, "t_max = 300.0");
+  test::write_text(dir / "r/config.toml", edited);
+  ASSERT_EQ(run(dir, "resume " + dir / "r -q"), 0) << test::file_bytes(dir / "out.txt");
+  EXPECT_DOUBLE_EQ(summary(dir / "r")["t"].get<double>(), 300.0);
+  // A change given with --set is recorded in config.toml too.
+  ASSERT_EQ(run(dir, "resume " + dir / "r -q --set run.t_max=400"), 0)
+      << test::file_bytes(dir / "out.txt");
+  EXPECT_NE(test::file_bytes(dir / "r/config.toml").find("t_max = 400.0"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace flowarrest
