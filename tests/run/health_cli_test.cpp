@@ -2,8 +2,13 @@
 // status, and their last good checkpoint kept (docs/reliability.md).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
+#include <random>
+#include <thread>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -135,6 +140,59 @@ TEST(Resume, AnEditedConfigIsRefusedUnlessTheKeyMayChange) {
   ASSERT_EQ(run(dir, "resume " + dir / "r -q --set run.t_max=400"), 0)
       << test::file_bytes(dir / "out.txt");
   EXPECT_NE(test::file_bytes(dir / "r/config.toml").find("t_max = 400.0"), std::string::npos);
+}
+
+// SIGKILL at 20 moments (seeded, so the test is repeatable), each followed by `resume`, then the
+// run finished: every result file is byte for byte the uninterrupted run's (summary.json but for
+// its performance block, which counts the invocations).
+TEST(Resume, TwentyKillsAtRandomMomentsLeaveTheResultsByteIdentical) {
+  test::ScratchDir dir;
+  test::write_text(dir / "base.toml",
+                   "[system]\nn = 200\nseed = 5\n[stress]\ntau_ratio = 0.3\n[run]\n"
+                   "t_max = 1500\nsnapshot_interval = 300\ncheckpoint_interval = 20\n");
+  ASSERT_EQ(run(dir, "run " + dir / "base.toml" + " --out " + dir / "whole -q"), 0);
+  const std::string killed = dir / "killed";
+  std::mt19937 rng(20261217);
+  std::uniform_int_distribution<int> moment_ms(30, 400);
+  int kills = 0;
+  for (int k = 0; k < 20; ++k) {
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const std::string config = dir / "base.toml";
+      if (k == 0) {
+        execl(FLOWARREST_EXE, FLOWARREST_EXE, "run", config.c_str(), "--out", killed.c_str(), "-q",
+              static_cast<char*>(nullptr));
+      } else {
+        execl(FLOWARREST_EXE, FLOWARREST_EXE, "resume", killed.c_str(), "-q",
+              static_cast<char*>(nullptr));
+      }
+      _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(moment_ms(rng)));
+    kill(pid, SIGKILL);
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    kills += WIFSIGNALED(raw);
+    if (WIFEXITED(raw)) {
+      ASSERT_EQ(WEXITSTATUS(raw), 0) << "attempt " << k;
+      break;  // finished before the kill
+    }
+  }
+  EXPECT_GE(kills, 10);
+  ASSERT_EQ(run(dir, "resume " + killed + " -q"), 0) << test::file_bytes(dir / "out.txt");
+  for (const char* f : {"timeseries.csv", "final.data", "config.toml"}) {
+    EXPECT_EQ(test::file_bytes(dir / "whole/" + f), test::file_bytes(killed + "/" + f)) << f;
+  }
+  for (const auto& entry : fs::directory_iterator(dir / "whole/snapshots")) {
+    EXPECT_EQ(test::file_bytes(entry.path().string()),
+              test::file_bytes(killed + "/snapshots/" + entry.path().filename().string()))
+        << entry.path().filename();
+  }
+  auto a = summary(dir / "whole"), b = summary(killed);
+  a.erase("performance");
+  b.erase("performance");
+  EXPECT_EQ(a, b);
 }
 
 }  // namespace
