@@ -3,13 +3,14 @@
 # and with the engine's defaults, as resumable ensembles, then their statistics and figures; the
 # small results (ensemble.csv, stats.json, stats.md, PNG) are copied into docs/figures/reproduction/.
 # Usage: examples/reproduction/run.sh [-j K] [--limit N] [RUNS_DIR] (--limit: the first N runs of
-# each sweep this time)   (default RUNS_DIR: runs/reproduction)
+# each sweep this time)   (default RUNS_DIR: studies/reproduction, kept in the
+# repository without the runs' bulky files, see .gitignore, so that a fresh clone goes on)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../.." && pwd)
 jobs=()
 while [ "${1:-}" = "-j" ] || [ "${1:-}" = "--limit" ]; do jobs+=("$1" "$2"); shift 2; done
-out=${1:-$repo/runs/reproduction}
+out=${1:-$repo/studies/reproduction}
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
 keep=$repo/docs/figures/reproduction
 for setup in paper defaults; do

@@ -3,13 +3,14 @@
 # ensembles (resumable: started again, it goes on where it stopped), then their statistics and
 # the study's tables (python/arrest_study.py), copied as small files into docs/figures/arrest/.
 # Usage: examples/studies/arrest/run.sh [-j K] [--limit N] [RUNS_DIR] (--limit: the first N runs
-# of each sweep this time)   (default RUNS_DIR: runs/arrest_study)
+# of each sweep this time)   (default RUNS_DIR: studies/arrest, kept in the
+# repository without the runs' bulky files, see .gitignore, so that a fresh clone goes on)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../../.." && pwd)
 jobs=()
 while [ "${1:-}" = "-j" ] || [ "${1:-}" = "--limit" ]; do jobs+=("$1" "$2"); shift 2; done
-out=${1:-$repo/runs/arrest_study}
+out=${1:-$repo/studies/arrest}
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
 for mu in 1 0.001; do
   "$fa" ensemble "$here/study_mu$mu.toml" --out "$out/mu$mu" "${jobs[@]}"
