@@ -263,6 +263,7 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
   std::mutex mutex;  // guards tally, the log and the timing below
   const auto started = std::chrono::steady_clock::now();
   std::size_t done_here = 0;
+  std::size_t running = 0;  // runs in flight in this process
 
   const StopRequest stop_run = [&](const Protocol&) { return stop_requested && stop_requested(); };
   const auto process = [&](const RunSpec& run) {
@@ -286,6 +287,10 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
     std::error_code ec;
     if (before.state == RunState::failed) fs::remove(join(path, "error.txt"), ec);
 
+    {
+      std::lock_guard<std::mutex> guard(mutex);
+      ++running;
+    }
     std::string line;
     bool failed = false, interrupted = false;
     try {
@@ -318,6 +323,7 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
     const EnsembleCounts counts = write_ensemble_csv(sweep, dir);
 
     std::lock_guard<std::mutex> guard(mutex);
+    --running;
     if (failed) {
       ++tally.failed;
     } else if (interrupted) {
@@ -332,8 +338,9 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
       // At this process's pace (other processes on the directory make it shorter).
       const double eta =
           elapsed / static_cast<double>(done_here) * static_cast<double>(counts.remaining);
-      log(fmt::format("[{}/{} done, {} failed, {} to go, ETA {:.0f} s] {}", counts.finished,
-                      sweep.runs.size(), counts.failed, counts.remaining, eta, line));
+      log(fmt::format("[{}/{} done, {} running here, {} failed, {} to go, ETA {:.0f} s] {}",
+                      counts.finished, sweep.runs.size(), running, counts.failed, counts.remaining,
+                      eta, line));
     }
   };
 
