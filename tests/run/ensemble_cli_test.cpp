@@ -194,6 +194,45 @@ TEST(Ensemble, KilledAndStartedAgainLosesRepeatsAndRestartsNothing) {
   EXPECT_GE(resumed, 1u);
 }
 
+// Two ensembles started on one directory at once (by mistake): the claims let each run be run
+// once, by one of them, and the directory ends as one ensemble would leave it.
+TEST(Ensemble, TwoEnsemblesOnOneDirectoryRunEachRunOnce) {
+  test::ScratchDir dir("flowarrest-ensemble-test");
+  write_sweep(dir, "400.0");
+  const std::string sweep = dir / "sweep.toml";
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "one -j 1 -q", dir / "one.log"),
+            0);
+  const std::string twice = exe() + " ensemble " + sweep + " --out " + dir / "both" + " -j 1";
+  ASSERT_EQ(run("(" + twice + " 2>'" + dir / "a.log" + "' & " + twice + " 2>'" + dir / "b.log" +
+                    "' & wait)",
+                dir / "both.log"),
+            0);
+  EXPECT_EQ(results(dir / "both/ensemble.csv"), results(dir / "one/ensemble.csv"));
+  // Each run ended in exactly one of the two processes, in one invocation.
+  std::size_t ended = 0;
+  for (const char* log : {"a.log", "b.log"}) {
+    const std::string text = test::file_bytes(dir / log);
+    for (std::size_t at = text.find(": flowing"); at != std::string::npos;
+         at = text.find(": flowing", at + 1)) {
+      ++ended;
+    }
+    for (std::size_t at = text.find(": undecided"); at != std::string::npos;
+         at = text.find(": undecided", at + 1)) {
+      ++ended;
+    }
+    for (std::size_t at = text.find(": arrested"); at != std::string::npos;
+         at = text.find(": arrested", at + 1)) {
+      ++ended;
+    }
+  }
+  EXPECT_EQ(ended, 6u) << test::file_bytes(dir / "a.log") << test::file_bytes(dir / "b.log");
+  for (const auto& entry : fs::recursive_directory_iterator(dir / "both")) {
+    if (entry.path().filename() != "summary.json") continue;
+    const auto summary = nlohmann::json::parse(test::file_bytes(entry.path().string()));
+    EXPECT_EQ(summary["performance"]["invocations"].get<int>(), 1) << entry.path();
+  }
+}
+
 TEST(Ensemble, AFailedRunIsRecordedAndTheOthersGoOn) {
   test::ScratchDir dir("flowarrest-ensemble-test");
   // A data file that does not exist for the runs at tau_ratio 0.5 only: they fail at set-up.
