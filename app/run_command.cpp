@@ -17,6 +17,7 @@
 #include "run/run_directory.hpp"
 #include "run/run_files.hpp"
 #include "run/run_job.hpp"
+#include "run/timeseries.hpp"
 #include "signals.hpp"
 
 namespace flowarrest::app {
@@ -190,6 +191,13 @@ void print_config(bool markdown) {
   }
 }
 
+void print_columns() {
+  fmt::print("| column | unit | what |\n| --- | --- | --- |\n");
+  for (const TimeSeriesColumn& c : timeseries_column_table()) {
+    fmt::print("| `{}` | {} | {} |\n", c.name, c.unit, c.description);
+  }
+}
+
 }  // namespace
 
 void add_run_commands(CLI::App& app) {
@@ -219,6 +227,9 @@ void add_run_commands(CLI::App& app) {
       ->take_all();
   add_execute_options(s, resume_options->execute);
   s->callback([resume_options] { resume(*resume_options); });
+
+  app.add_subcommand("columns", "Print the time-series columns (the table of docs/run.md)")
+      ->callback(print_columns);
 
   auto markdown = std::make_shared<bool>(false);
   CLI::App* c =

@@ -13,6 +13,15 @@
 
 namespace flowarrest {
 
+// A column of the time series (the table in timeseries.cpp is the single source of the header,
+// the rows and `flowarrest columns`).
+struct TimeSeriesColumn {
+  const char* name;
+  const char* unit;
+  bool integer;  // written exactly (counts, steps)
+  const char* description;
+};
+const std::vector<TimeSeriesColumn>& timeseries_column_table();
 // Column names in file order.
 const std::vector<std::string>& timeseries_columns();
 // One line (with its newline).

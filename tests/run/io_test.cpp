@@ -126,6 +126,19 @@ TEST(TimeSeries, WritesReadsAndCutsBack) {
   EXPECT_THROW(TimeSeriesWriter::resume(dir / "none.csv", 0), InputError);
 }
 
+TEST(TimeSeries, EveryColumnIsDocumentedAndTheTableGivesTheHeader) {
+  const std::string doc = test::file_bytes(FLOWARREST_DOCS_DIR "/run.md");
+  ASSERT_FALSE(doc.empty()) << "docs/run.md not found";
+  const auto& table = timeseries_column_table();
+  ASSERT_EQ(table.size(), timeseries_columns().size());
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    EXPECT_EQ(timeseries_columns()[k], table[k].name);
+    EXPECT_NE(doc.find(std::string("| `") + table[k].name + "` | " + table[k].unit + " |"),
+              std::string::npos)
+        << table[k].name << " is not in docs/run.md's table (flowarrest columns)";
+  }
+}
+
 TEST(SnapshotDump, ReadsBackWithTheProjectsReader) {
   test::ScratchDir dir;
   Protocol p = small_protocol();
