@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 constexpr int exit_stopped = 75;
 constexpr int exit_failed_runs = 1;
 
-struct EnsembleOptions_ {
+struct EnsembleCommandOptions {
   std::string sweep;
   std::string out;
   std::size_t workers = 0;  // 0: the number of cores (1 per rank under MPI)
@@ -68,7 +68,7 @@ void record_sweep(const std::string& sweep, const std::string& dir) {
                         [&](std::ostream& out) { out << text; });
 }
 
-void ensemble(const EnsembleOptions_& o) {
+void ensemble(const EnsembleCommandOptions& o) {
   Sweep sweep = read_sweep_file(o.sweep);  // every run's config checked before any runs
   // The first runs only (seeds are outermost: about as many seeds of every group).
   if (o.limit > 0 && o.limit < sweep.runs.size()) sweep.runs.resize(o.limit);
@@ -155,7 +155,7 @@ void stats(const StatsOptions& o) {
 }  // namespace
 
 void add_ensemble_commands(CLI::App& app) {
-  auto e = std::make_shared<EnsembleOptions_>();
+  auto e = std::make_shared<EnsembleCommandOptions>();
   CLI::App* c = app.add_subcommand(
       "ensemble", "Run every run of a sweep (docs/ensemble.md); started again, it goes on");
   c->add_option("sweep", e->sweep, "the sweep (TOML: base, [seeds], [set], [vary])")->required();
