@@ -274,8 +274,10 @@ std::string quote(const std::string& s) {
   std::string out = "\"";
   for (char ch : s) {
     if (ch == '"' || ch == '\\') out += '\\';
-    if (ch == '\n') {
-      out += "\\n";
+    // TOML basic strings allow no control character but tab unescaped.
+    const auto code = static_cast<unsigned char>(ch);
+    if ((code < 0x20 && ch != '\t') || code == 0x7f) {
+      out += fmt::format("\\u{:04X}", code);
       continue;
     }
     out += ch;
@@ -286,6 +288,20 @@ std::string quote(const std::string& s) {
 std::string node_text(const toml::node& node) {
   if (const auto* s = node.as_string()) return s->get();
   if (const auto* f = node.as_floating_point()) return format_double(f->get());
+  // Arrays and tables element by element: toml++ 3.3.0's formatter has undefined behaviour for
+  // arrays holding floats below 0.1 (marzer/tomlplusplus#276).
+  if (const auto* a = node.as_array()) {
+    std::string text = "[";
+    for (const toml::node& v : *a) text += (text.size() > 1 ? ", " : "") + node_text(v);
+    return text + "]";
+  }
+  if (const auto* t = node.as_table()) {
+    std::string text = "{";
+    for (const auto& [k, v] : *t) {
+      text += (text.size() > 1 ? ", " : "") + std::string(k.str()) + " = " + node_text(v);
+    }
+    return text + "}";
+  }
   std::ostringstream out;
   node.visit([&](const auto& n) { out << n; });
   std::string text = out.str();
@@ -333,9 +349,15 @@ void set_key(RunConfig& c, const Key& k, const toml::node& node, const std::stri
     if (!x) fail("must be an integer");
     if (!std::isfinite(*x)) fail("must be finite");
     if (*x != std::floor(*x)) fail("must be an integer");
-    if (*x < 0 || *x > 1.8e19) fail("must be a non-negative integer");
+    if (*x < 0) fail("must be a non-negative integer");
+    // A TOML integer is taken exactly (9007199254740993 is no double) and is below 2^63, as the
+    // canonical TOML needs; a float only where it is exact.
+    if (!node.as_integer() && *x > 9007199254740992.0) {
+      fail("must be written as an integer (a float is exact only up to 2^53)");
+    }
     if (!in_range(*x, k.range)) fail(range_text(k.range));
-    *(*u)(c) = static_cast<std::uint64_t>(*x);
+    const auto* i = node.as_integer();
+    *(*u)(c) = i ? static_cast<std::uint64_t>(i->get()) : static_cast<std::uint64_t>(*x);
   } else if (auto b = std::get_if<Flag>(&k.field)) {
     const auto* flag = node.as_boolean();
     if (!flag) fail("must be true or false");

@@ -20,9 +20,9 @@ namespace {
 std::string strip_comment(const std::string& line) {
   const auto hash = line.find('#');
   std::string s = hash == std::string::npos ? line : line.substr(0, hash);
-  const auto first = s.find_first_not_of(" \t\r");
+  const auto first = s.find_first_not_of(" \t\r\f\v");
   if (first == std::string::npos) return "";
-  const auto last = s.find_last_not_of(" \t\r");
+  const auto last = s.find_last_not_of(" \t\r\f\v");
   return s.substr(first, last - first + 1);
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -109,17 +110,28 @@ std::vector<DumpFrame> read_lammps_dump(const std::string& path) {
     ++line_number;
     return line;
   };
+  // A line holding one non-negative integer (std::stoull throws std::invalid_argument and accepts
+  // "-1" and "12abc").
+  auto count_line = [&](const char* what) {
+    const std::string text = next();
+    std::uint64_t value = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || end != text.data() + text.size()) {
+      fail(std::string("expected ") + what + " (a non-negative integer), found '" + text + "'");
+    }
+    return value;
+  };
   while (std::getline(in, line)) {
     ++line_number;
     if (line.empty()) continue;
     if (line != "ITEM: TIMESTEP") fail("expected 'ITEM: TIMESTEP', found '" + line + "'");
     DumpFrame frame;
-    frame.timestep = std::stoull(next());
+    frame.timestep = count_line("the timestep");
     std::string item = next();
     std::uint64_t count = 0;
     if (item == "ITEM: NUMBER OF ATOMS" || item == "ITEM: NUMBER OF ENTRIES") {
       frame.local = item == "ITEM: NUMBER OF ENTRIES";
-      count = std::stoull(next());
+      count = count_line("the number of atoms or entries");
     } else {
       fail("expected the number of atoms or entries, found '" + item + "'");
     }
@@ -154,7 +166,6 @@ std::vector<DumpFrame> read_lammps_dump(const std::string& path) {
       std::string c;
       while (s >> c) frame.columns.push_back(c);
     }
-    frame.rows.reserve(count);
     for (std::uint64_t k = 0; k < count; ++k) {
       next();
       std::vector<double> row;
@@ -200,15 +211,26 @@ Particles particles_from_dump(const DumpFrame& frame) {
   auto vec = [](const std::vector<double>& row, const std::array<std::size_t, 3>& k) {
     return Vec3(row[k[0]], row[k[1]], row[k[2]]);
   };
+  // A column of integers (ids, image counters): a value that is no integer of the type is refused
+  // (converting it would be undefined behaviour).
+  auto integer = [](double v, const char* column, double lo, double hi) {
+    if (!(v >= lo && v <= hi) || v != std::floor(v)) {
+      throw InputError("dump column " + std::string(column), fmt::format("{}", v),
+                       "is not an integer in range");
+    }
+    return v;
+  };
   Particles p;
   p.reserve(frame.rows.size());
   for (const auto& row : frame.rows) {
     const double d = (by_diameter ? 1.0 : 2.0) * row[diameter];
     const double density = has_mass ? row[mass] / (pi / 6.0 * d * d * d) : unit_mass_density;
-    const std::size_t i = p.add(static_cast<std::int64_t>(row[id]), d, density, vec(row, *x));
+    const std::size_t i = p.add(static_cast<std::int64_t>(integer(row[id], "id", -9.2e18, 9.2e18)),
+                                d, density, vec(row, *x));
     if (image) {
       const Vec3 n = vec(row, *image);
-      p.image[i] = IVec3(static_cast<int>(n.x()), static_cast<int>(n.y()), static_cast<int>(n.z()));
+      for (int k = 0; k < 3; ++k)
+        p.image[i][k] = static_cast<int>(integer(n[k], "ix iy iz", -2147483648.0, 2147483647.0));
     }
     if (velocity) p.velocity[i] = vec(row, *velocity);
     if (omega) p.omega[i] = vec(row, *omega);

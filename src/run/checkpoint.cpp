@@ -93,7 +93,7 @@ class Reader {
     }
     if (n > (in_.size() - at_) / sizeof(T)) fail(fmt::format("truncated in {}", what));
     std::vector<T> v(n);
-    std::memcpy(static_cast<void*>(v.data()), in_.data() + at_, n * sizeof(T));
+    if (n > 0) std::memcpy(static_cast<void*>(v.data()), in_.data() + at_, n * sizeof(T));
     at_ += n * sizeof(T);
     return v;
   }

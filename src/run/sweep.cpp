@@ -155,8 +155,21 @@ Sweep parse_sweep(const std::string& text, const std::string& source, const std:
   }
 
   // Every combination of the lists (the first key varies slowest), seeds outermost.
+  // Every run is expanded and validated here (about 2 KB and 25 us each): a sweep of more than
+  // max_runs is a typo, and a product that overflowed would expand to no runs at all.
+  constexpr std::uint64_t max_runs = 100000;
   std::size_t groups = 1;
-  for (const auto& l : lists) groups *= l.size();
+  for (const auto& l : lists) {
+    if (l.size() > max_runs / groups) {
+      throw InputError("vary", source, fmt::format("more than {} combinations", max_runs));
+    }
+    groups *= l.size();
+  }
+  if (seed_count > max_runs / groups) {
+    throw InputError(
+        "seeds.count", std::to_string(seed_count),
+        fmt::format("{} seeds x {} groups is more than {} runs", seed_count, groups, max_runs));
+  }
   const int seed_digits =
       std::max<int>(4, static_cast<int>(std::to_string(first_seed + seed_count - 1).size()));
   for (std::uint64_t s = 0; s < seed_count; ++s) {
