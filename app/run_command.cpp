@@ -206,8 +206,7 @@ void add_run_commands(CLI::App& app) {
       app.add_subcommand("run", "Run the protocol of a config file into an output directory");
   r->add_option("config", run_options->config,
                 "the run's config (TOML; `flowarrest config` lists the keys)")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();  // read_config_file names a missing file as bad input (exit status 2)
   r->add_option("--set", run_options->sets,
                 "override a config key: --set contact.mu_s=0.5 (repeatable)")
       ->expected(1)

@@ -48,6 +48,14 @@ struct BadInput {
   std::string expected;  // substrings of the message, separated by '|'
 };
 
+TEST(Cli, AMissingConfigFileIsBadInput) {
+  test::ScratchDir dir;
+  const Outcome o = run(dir, "run '" + (dir / "none.toml") + "' --out '" + (dir / "out") + "'");
+  EXPECT_EQ(o.status, 2) << o.err;
+  EXPECT_NE(o.err.find("no such file"), std::string::npos) << o.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
 TEST(Cli, BadInputIsRefusedBeforeAnythingRuns) {
   test::ScratchDir dir;
   test::write_text(dir / "not_data.data", "this is not a LAMMPS data file\n");
