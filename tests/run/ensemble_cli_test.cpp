@@ -149,10 +149,13 @@ TEST(Ensemble, KilledAndStartedAgainLosesRepeatsAndRestartsNothing) {
   test::ScratchDir dir("flowarrest-ensemble-test");
   write_sweep(dir, "2000.0");
   const std::string sweep = dir / "sweep.toml";
+  const auto started = std::chrono::steady_clock::now();
   ASSERT_EQ(
       run(exe() + " ensemble " + sweep + " --out " + dir / "whole" + " -j 2 -q", dir / "whole.log"),
       0);
-  // Kill the second ensemble at a moment inside its runs, then start it again.
+  const auto whole = std::chrono::steady_clock::now() - started;
+  // Kill the second ensemble at a moment inside its runs (in its second round of runs, whatever
+  // the machine's speed), then start it again.
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -161,7 +164,7 @@ TEST(Ensemble, KilledAndStartedAgainLosesRepeatsAndRestartsNothing) {
           "2", "-q", static_cast<char*>(nullptr));
     _exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(900));
+  std::this_thread::sleep_for(whole / 2);
   kill(pid, SIGKILL);
   int raw = 0;
   waitpid(pid, &raw, 0);

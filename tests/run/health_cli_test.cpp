@@ -7,11 +7,11 @@
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
-#include <random>
-#include <thread>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
+#include <thread>
 
 #include "run/checkpoint.hpp"
 #include "run_test_helpers.hpp"
@@ -150,10 +150,16 @@ TEST(Resume, TwentyKillsAtRandomMomentsLeaveTheResultsByteIdentical) {
   test::write_text(dir / "base.toml",
                    "[system]\nn = 200\nseed = 5\n[stress]\ntau_ratio = 0.3\n[run]\n"
                    "t_max = 1500\nsnapshot_interval = 300\ncheckpoint_interval = 20\n");
+  const auto started = std::chrono::steady_clock::now();
   ASSERT_EQ(run(dir, "run " + dir / "base.toml" + " --out " + dir / "whole -q"), 0);
+  const double whole_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   const std::string killed = dir / "killed";
+  // The moments are fractions of the uninterrupted run's wall time, so that on a fast machine as
+  // on a slow one, and if the load changes on the way, ten attempts cannot finish the run (each
+  // runs at most 5% of it).
   std::mt19937 rng(20261217);
-  std::uniform_int_distribution<int> moment_ms(30, 400);
+  std::uniform_real_distribution<double> moment_ms(0.01 * whole_ms, 0.05 * whole_ms);
   int kills = 0;
   for (int k = 0; k < 20; ++k) {
     const pid_t pid = fork();
@@ -169,7 +175,13 @@ TEST(Resume, TwentyKillsAtRandomMomentsLeaveTheResultsByteIdentical) {
       }
       _exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(moment_ms(rng)));
+    if (k == 0) {
+      // A kill before the run directory exists would leave nothing to resume.
+      for (int wait = 0; wait < 10000 && !fs::exists(killed + "/config.toml"); ++wait) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(moment_ms(rng)));
     kill(pid, SIGKILL);
     int raw = 0;
     waitpid(pid, &raw, 0);
@@ -179,7 +191,7 @@ TEST(Resume, TwentyKillsAtRandomMomentsLeaveTheResultsByteIdentical) {
       break;  // finished before the kill
     }
   }
-  EXPECT_GE(kills, 10);
+  EXPECT_GE(kills, 10) << "the uninterrupted run took " << whole_ms << " ms";
   ASSERT_EQ(run(dir, "resume " + killed + " -q"), 0) << test::file_bytes(dir / "out.txt");
   for (const char* f : {"timeseries.csv", "final.data", "config.toml"}) {
     EXPECT_EQ(test::file_bytes(dir / "whole/" + f), test::file_bytes(killed + "/" + f)) << f;
