@@ -35,6 +35,12 @@ struct Options {
   // pressure is the state's own contact pressure, with a shear stress of 0.3 times it, so the
   // packing stays dense and the timing compares like with like.
   bool stress_control = false;
+  // With stress control: an applied pressure and shear-stress ratio instead of the state's own
+  // (the paper's workload: p_a = 1e-4, tau_a/p_a = 0.351), and LAMMPS' drag D with Pdamp = 10.
+  double pressure = 0.0;  // 0: the state's contact pressure
+  double tau_ratio = 0.3;
+  double drag = 0.01;
+  int threads = 1;
 };
 
 void bench(const Options& o) {
@@ -48,13 +54,17 @@ void bench(const Options& o) {
   spec.dt = o.dt;
   spec.skin = o.skin;
   spec.candidate_gap = o.candidate_gap;
+  spec.threads = o.threads;
   if (o.stress_control) {
-    Simulation probe(State{file.box, file.particles, 0}, spec);
-    probe.setup();
-    const double p = contact_stress(probe.contact_sums().virial, file.box).trace() / 3.0;
-    spec.stress_control = StressControlSpec::lammps_nph_sphere(
-        StressControlSpec::paper_stress(p, 0.3 * p), n, /*Pdamp=*/10.0, /*ptemp=*/1.0,
-        /*drag=*/0.01);
+    double p = o.pressure;
+    if (p == 0.0) {
+      Simulation probe(State{file.box, file.particles, 0}, spec);
+      probe.setup();
+      p = contact_stress(probe.contact_sums().virial, file.box).trace() / 3.0;
+    }
+    spec.stress_control =
+        StressControlSpec::lammps_nph_sphere(StressControlSpec::paper_stress(p, o.tau_ratio * p), n,
+                                             /*Pdamp=*/10.0, /*ptemp=*/1.0, o.drag);
   }
   Simulation sim(State{file.box, std::move(file.particles), 0}, spec);
   sim.setup();
@@ -71,11 +81,11 @@ void bench(const Options& o) {
   const double other = seconds - t.total();
   // One line, key=value, parsed by run_benchmark.sh.
   fmt::print(
-      "flowarrest_bench cell={} n={} steps={} phi={:.6f} contacts={} listed_pairs={} "
+      "flowarrest_bench cell={} threads={} n={} steps={} phi={:.6f} contacts={} listed_pairs={} "
       "candidate_pairs={} candidate_choices={} seconds={:.6f} "
       "ns_per_particle_step={:.3f} neighbor_ns={:.3f} force_ns={:.3f} integrate_ns={:.3f} "
       "other_ns={:.3f} neighbor_builds={} ke_per_particle={:.6e}\n",
-      o.stress_control ? "stress-controlled" : "fixed", n, o.steps, phi,
+      o.stress_control ? "stress-controlled" : "fixed", o.threads, n, o.steps, phi,
       sim.contact_sums().contacts, sim.neighbors().pairs().pairs(),
       sim.neighbors().candidates().size(), sim.neighbors().candidate_choices() - choices_at_setup,
       seconds, seconds * to_ns, t.seconds(Phase::neighbor) * to_ns, t.seconds(Phase::force) * to_ns,
@@ -100,7 +110,16 @@ int main(int argc, char** argv) {
                  "gap within which listed pairs are tested for contact at every step, d")
       ->check(CLI::PositiveNumber);
   app.add_flag("--stress-control", o.stress_control,
-               "stress-controlled cell (applied pressure = the state's, tau/p = 0.3)");
+               "stress-controlled cell (applied pressure the state's or --pressure, "
+               "tau/p --tau-ratio, LAMMPS drag --drag with Pdamp = 10)");
+  app.add_option("--pressure", o.pressure,
+                 "applied pressure with --stress-control (default: the state's contact pressure)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--tau-ratio", o.tau_ratio, "applied tau/p with --stress-control (default 0.3)");
+  app.add_option("--drag", o.drag, "LAMMPS fix nph/sphere drag D with --stress-control (0.01)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", o.threads, "threads of the run (default 1)")
+      ->check(CLI::Range(1, 1024));
   try {
     app.parse(argc, argv);
     bench(o);

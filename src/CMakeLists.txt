@@ -7,6 +7,7 @@ add_library(flowarrest_engine
   neighbor/neighbor_list.cpp
   neighbor/candidate_pairs.cpp
   contact/contact_history.cpp
+  contact/threaded_forces.cpp
   integrate/velocity_verlet.cpp
   integrate/stress_controlled.cpp
   measure/energy.cpp
@@ -28,12 +29,12 @@ add_library(flowarrest_engine
   io/config.cpp run/timeseries.cpp io/snapshot_dump.cpp run/checkpoint.cpp run/protocol.cpp run/run_directory.cpp run/summary.cpp run/run_outcome.cpp run/health_check.cpp run/run_job.cpp run/sweep.cpp run/ensemble.cpp
 )
 target_include_directories(flowarrest_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flowarrest_engine PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(flowarrest_engine PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 target_compile_definitions(flowarrest_engine PRIVATE FLOWARREST_VERSION="${PROJECT_VERSION}")
 # The engine's vectors have three components: Eigen's SIMD packets of two only add shuffles
 # there (measured: the force loop is ~10% faster with plain scalar code).
 target_compile_definitions(flowarrest_engine PUBLIC EIGEN_DONT_VECTORIZE)
 # -fno-math-errno: sqrt becomes one instruction (scalar or vector) instead of a call that may set
-# errno (measured: the force loop 17% faster); nothing here reads errno. -fopenmp-simd: honours
-# `#pragma omp simd` (vectorised reductions in contact/pair_forces.hpp) without OpenMP threads.
-target_compile_options(flowarrest_engine PUBLIC -fno-math-errno -fopenmp-simd)
+# errno (measured: the force loop 17% faster); nothing here reads errno. OpenMP (linked above)
+# also honours `#pragma omp simd` (vectorised reductions in contact/pair_forces.hpp).
+target_compile_options(flowarrest_engine PUBLIC -fno-math-errno)

@@ -31,9 +31,10 @@ struct ContactBatch {
   alignas(64) double tix[stride], tiy[stride], tiz[stride];
   alignas(64) double tjx[stride], tjy[stride], tjz[stride];
   alignas(64) double energy[stride];
-  // Slots of the candidates tested by one selection call that do not touch (their springs are
-  // erased).
+  // Slots of the candidates tested by the last selection call that do not touch (their springs
+  // are erased), and how many.
   alignas(64) std::uint32_t apart[stride];
+  std::size_t apart_size = 0;
 };
 
 }  // namespace flowarrest::detail

@@ -37,13 +37,15 @@ struct PackedSpheres {
   static double* numbers(Array& a) { return a.data()->v; }
   alignas(32) double shift[4 * image_codes];
 
-  // Packs the state and clears the sums, if used.
+  // Packs the state and clears the sums, if used (`use_sums`: whether the caller adds into them;
+  // the threaded loop does not).
   void pack([[maybe_unused]] const Particles& p,
-            [[maybe_unused]] const std::array<Vec3, image_codes>& shifts) {
+            [[maybe_unused]] const std::array<Vec3, image_codes>& shifts,
+            [[maybe_unused]] bool use_sums = true) {
 #ifdef FLOWARREST_AVX512_LANES
     const std::size_t n = p.size();
     position.resize(n);
-    sums = n <= packed_sums_max_particles;
+    sums = use_sums && n <= packed_sums_max_particles;
     if (sums) force.assign(n, Quad{}), torque.assign(n, Quad{});
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& r = p.position[i];

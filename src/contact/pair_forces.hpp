@@ -27,6 +27,7 @@
 #include "contact/packed_spheres.hpp"
 #include "contact/scatter_results.hpp"
 #include "contact/select_touching.hpp"
+#include "contact/threaded_forces.hpp"
 #include "core/errors.hpp"
 #include "neighbor/candidate_pairs.hpp"
 #include "neighbor/pair_list.hpp"
@@ -90,19 +91,91 @@ void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
 
 }  // namespace detail
 
+namespace detail {
+
+// The listed pairs are taken in blocks of this many slots: the unit of work of a thread, and the
+// unit whose virial and energy are summed on their own before the blocks' sums are added in block
+// order, so that the sums do not depend on the number of threads. (Large enough that the systems
+// of the paper's ensembles, N = 1000, are one block: their sums are those of the loop before
+// threads.)
+inline constexpr std::size_t slots_per_block = 8192;
+
+// The contact forces of the candidates [begin, end) (one block), in batches of
+// ContactBatch::capacity touching pairs (the last one the rest), each batch's results handed to
+// `keep`.
+template <class Model, class Keep>
+BatchSums block_forces(const Model& model, const Particles& p, const CandidatePairs& candidates,
+                       const std::array<Vec3, image_codes>& shifts, const PackedSpheres& packed,
+                       std::size_t begin, std::size_t end, std::vector<Vec3>& springs,
+                       bool update_history, double dt, const Mat3* affine, std::size_t& contacts,
+                       Keep&& keep) {
+  // Thread-local: the batch is too large for the stack of every caller, and reused across steps.
+  thread_local ContactBatch batch;
+  constexpr std::size_t capacity = ContactBatch::capacity;
+  BatchSums sums;
+  std::size_t next = begin;
+  while (next < end) {
+    batch.size = 0;
+    // Each candidate adds at most one lane, so taking as many as there are free lanes never
+    // overflows; repeat until the batch is full.
+    while (batch.size < capacity && next < end) {
+      const std::size_t last = std::min(end, next + (capacity - batch.size));
+      select_touching(p, candidates, shifts, packed, next, last, springs, batch);
+      keep.apart(batch);
+      next = last;
+    }
+    if (update_history) {
+      evaluate_batch<true>(model, batch, p, springs, dt, affine, sums);
+    } else {
+      evaluate_batch<false>(model, batch, p, springs, dt, affine, sums);
+    }
+    keep.results(batch);
+    contacts += batch.size;
+  }
+  return sums;
+}
+
+inline void add(BatchSums& total, const BatchSums& s) {
+  total.w00 += s.w00, total.w01 += s.w01, total.w02 += s.w02;
+  total.w10 += s.w10, total.w11 += s.w11, total.w12 += s.w12;
+  total.w20 += s.w20, total.w21 += s.w21, total.w22 += s.w22;
+  total.elastic_energy += s.elastic_energy;
+}
+
+// One thread: each batch's results added to the spheres at once.
+struct ScatterToSpheres {
+  Particles& p;
+  PackedSpheres& packed;
+  std::vector<Vec3>& springs;
+  void apart(const ContactBatch&) const {}
+  void results(const ContactBatch& b) const { scatter_results(b, p, packed, springs); }
+};
+
+// Several threads: each batch's results kept in their slots (contact/threaded_forces.hpp).
+struct KeepInSlots {
+  ThreadedForces& threaded;
+  std::vector<Vec3>& springs;
+  void apart(const ContactBatch& b) const { threaded.clear_apart(b); }
+  void results(const ContactBatch& b) const { threaded.store(b, springs); }
+};
+
+}  // namespace detail
+
 // Sets particles.force and particles.torque to the contact forces of all touching pairs, testing
 // the candidates of the list (all touching pairs must be among them). The history of a candidate
 // that does not touch is erased (LAMMPS semantics). A non-null affine_gradient (the cell's L)
-// adds the affine flow L r_ij to each contact's relative velocity.
+// adds the affine flow L r_ij to each contact's relative velocity. A non-null `threaded` with
+// more than one thread spreads the blocks over its threads; the results are the same bit for bit.
 //
-// Each batch holds exactly ContactBatch::capacity touching pairs (the last one the rest): the
-// sums of a batch are grouped by lanes, so fixing the batches by the touching pairs alone makes
-// every sum independent of which candidates were tested.
+// The blocks and the batches within them are fixed by the slots and the touching pairs alone
+// (the candidates are a subsequence of the slots): the sums of a batch are grouped by lanes, so
+// every sum is independent of which candidates were tested and of the threads.
 template <class Model>
 ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p,
                                 const PairList& list, const CandidatePairs& candidates,
                                 ContactHistory& history, bool update_history, double dt,
-                                const Mat3* affine_gradient = nullptr) {
+                                const Mat3* affine_gradient = nullptr,
+                                ThreadedForces* threaded = nullptr) {
   const auto shifts = image_shifts(box);
   std::vector<Vec3>& springs = history.slots();
   if (springs.size() != list.pairs() ||
@@ -111,37 +184,63 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
                           std::to_string(candidates.size()) + " candidates for " +
                           std::to_string(list.pairs()) + " listed pairs");
   }
-  // Thread-local: the batch is too large for the stack of every caller, and reused across steps.
-  thread_local detail::ContactBatch batch;
-  thread_local detail::PackedSpheres packed;
-  packed.pack(p, shifts);
-  detail::clear_force_sums(packed, p);
-  constexpr std::size_t capacity = detail::ContactBatch::capacity;
-  detail::BatchSums batch_sums;
-  std::size_t contacts = 0;
-  std::size_t next = 0;
-  while (next < candidates.size()) {
-    batch.size = 0;
-    // Each candidate adds at most one lane, so taking as many as there are free lanes never
-    // overflows; repeat until the batch is full.
-    while (batch.size < capacity && next < candidates.size()) {
-      const std::size_t end = std::min(candidates.size(), next + (capacity - batch.size));
-      detail::select_touching(p, candidates, shifts, packed, next, end, springs, batch);
-      next = end;
-    }
-    if (update_history) {
-      detail::evaluate_batch<true>(model, batch, p, springs, dt, affine_gradient, batch_sums);
-    } else {
-      detail::evaluate_batch<false>(model, batch, p, springs, dt, affine_gradient, batch_sums);
-    }
-    detail::scatter_results(batch, p, packed, springs);
-    contacts += batch.size;
+  // The candidates of block b: [bounds[b], bounds[b + 1]).
+  const std::size_t blocks = std::max<std::size_t>(
+      1, (list.pairs() + detail::slots_per_block - 1) / detail::slots_per_block);
+  // Thread-local storage reused across calls, used through references: inside the parallel loop
+  // a thread-local name would mean the worker thread's own (empty) copy.
+  thread_local std::vector<std::size_t> bounds_storage;
+  thread_local detail::PackedSpheres packed_storage;
+  thread_local std::vector<detail::BatchSums> block_sums_storage;
+  thread_local std::vector<std::size_t> block_contacts_storage;
+  std::vector<std::size_t>& bounds = bounds_storage;
+  detail::PackedSpheres& packed = packed_storage;
+  std::vector<detail::BatchSums>& block_sums = block_sums_storage;
+  std::vector<std::size_t>& block_contacts = block_contacts_storage;
+  bounds.resize(blocks + 1);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::uint32_t first_slot = static_cast<std::uint32_t>(b * detail::slots_per_block);
+    bounds[b] = static_cast<std::size_t>(
+        std::lower_bound(candidates.slot.begin(), candidates.slot.end(), first_slot) -
+        candidates.slot.begin());
   }
-  detail::finish_force_sums(packed, p);
+  bounds[blocks] = candidates.size();
+
+  const bool several = threaded && threaded->threads() > 1 && blocks > 1;
+  packed.pack(p, shifts, /*use_sums=*/!several);
+  block_sums.assign(blocks, {});
+  block_contacts.assign(blocks, 0);
+  if (!several) {
+    detail::clear_force_sums(packed, p);
+    const detail::ScatterToSpheres keep{p, packed, springs};
+    for (std::size_t b = 0; b < blocks; ++b) {
+      block_sums[b] = detail::block_forces(model, p, candidates, shifts, packed, bounds[b],
+                                           bounds[b + 1], springs, update_history, dt,
+                                           affine_gradient, block_contacts[b], keep);
+    }
+    detail::finish_force_sums(packed, p);
+  } else {
+    threaded->prepare(candidates, p.size(), list.pairs());
+    const detail::KeepInSlots keep{*threaded, springs};
+    const std::int64_t count = static_cast<std::int64_t>(blocks);
+#pragma omp parallel for num_threads(threaded->threads()) schedule(dynamic, 1)
+    for (std::int64_t b = 0; b < count; ++b) {
+      block_sums[b] = detail::block_forces(model, p, candidates, shifts, packed, bounds[b],
+                                           bounds[b + 1], springs, update_history, dt,
+                                           affine_gradient, block_contacts[b], keep);
+    }
+    threaded->gather(p);
+  }
+  detail::BatchSums total;
+  std::size_t contacts = 0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    detail::add(total, block_sums[b]);
+    contacts += block_contacts[b];
+  }
   ContactSums sums;
-  sums.virial << batch_sums.w00, batch_sums.w01, batch_sums.w02, batch_sums.w10, batch_sums.w11,
-      batch_sums.w12, batch_sums.w20, batch_sums.w21, batch_sums.w22;
-  sums.elastic_energy = batch_sums.elastic_energy;
+  sums.virial << total.w00, total.w01, total.w02, total.w10, total.w11, total.w12, total.w20,
+      total.w21, total.w22;
+  sums.elastic_energy = total.elastic_energy;
   sums.contacts = contacts;
   return sums;
 }
@@ -150,9 +249,10 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
 template <class Model>
 ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p,
                                 const PairList& list, ContactHistory& history, bool update_history,
-                                double dt, const Mat3* affine_gradient = nullptr) {
+                                double dt, const Mat3* affine_gradient = nullptr,
+                                ThreadedForces* threaded = nullptr) {
   return compute_pair_forces(model, box, p, list, all_listed_pairs(box, p, list), history,
-                             update_history, dt, affine_gradient);
+                             update_history, dt, affine_gradient, threaded);
 }
 
 }  // namespace flowarrest

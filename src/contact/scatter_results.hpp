@@ -95,8 +95,8 @@ inline void finish_force_sums(const PackedSpheres& packed, Particles& p) {
   if (packed.sums) packed.unpack_sums(p);
 }
 
-inline void scatter_results(const ContactBatch& b, Particles& p, PackedSpheres& packed,
-                            std::vector<Vec3>& springs) {
+inline void scatter_results(const ContactBatch& b, Particles& p,
+                            [[maybe_unused]] PackedSpheres& packed, std::vector<Vec3>& springs) {
 #ifdef FLOWARREST_AVX512_LANES
   if (packed.sums) return scatter_results_avx512(b, packed, springs);
 #endif

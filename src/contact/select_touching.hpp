@@ -27,12 +27,14 @@
 
 namespace flowarrest::detail {
 
+// `apart_start`: apart slots already recorded by the caller in this call.
 inline void select_touching_scalar(const Particles& p, const CandidatePairs& candidates,
                                    const std::array<Vec3, image_codes>& shifts, std::size_t start,
-                                   std::size_t end, std::vector<Vec3>& springs, ContactBatch& b) {
+                                   std::size_t end, std::vector<Vec3>& springs, ContactBatch& b,
+                                   std::size_t apart_start = 0) {
   const Vec3* const position = p.position.data();
   const double* const radius = p.radius.data();
-  std::size_t k = b.size, apart = 0;
+  std::size_t k = b.size, apart = apart_start;
   for (std::size_t c = start; c < end; ++c) {
     const std::uint32_t i = candidates.owner[c], j = candidates.partner[c];
     const std::uint32_t s = candidates.slot[c];
@@ -46,7 +48,8 @@ inline void select_touching_scalar(const Particles& p, const CandidatePairs& can
     apart += !touching;
   }
   b.size = k;
-  for (std::size_t a = 0; a < apart; ++a) springs[b.apart[a]].setZero();
+  b.apart_size = apart;
+  for (std::size_t a = apart_start; a < apart; ++a) springs[b.apart[a]].setZero();
 }
 
 #ifdef FLOWARREST_AVX512_LANES
@@ -95,9 +98,10 @@ inline void select_touching_avx512(const Particles& p, const CandidatePairs& can
     apart += static_cast<std::size_t>(__builtin_popcount(not_touching));
   }
   b.size = k;
+  b.apart_size = apart;
   for (std::size_t a = 0; a < apart; ++a) springs[b.apart[a]].setZero();
   // The last few candidates one at a time.
-  if (c < end) select_touching_scalar(p, candidates, shifts, c, end, springs, b);
+  if (c < end) select_touching_scalar(p, candidates, shifts, c, end, springs, b, apart);
 }
 FLOWARREST_AVX512_END
 #endif

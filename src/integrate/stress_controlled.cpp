@@ -1,9 +1,13 @@
 #include "integrate/stress_controlled.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
+#include "core/chunks.hpp"
 #include "core/errors.hpp"
 
 namespace flowarrest {
@@ -90,17 +94,20 @@ void StressControlledIntegrator::set_cell_velocity(const Mat3& velocity) {
   mtk_rate_ = velocity.trace() / (3.0 * static_cast<double>(n_ > 0 ? n_ : 1));
 }
 
-Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
-  // Six scalar sums over plain doubles: the loop vectorises (Eigen's 3x3 outer products and
-  // Vec3 locals would keep it scalar).
+namespace {
+
+// The six sums of the kinetic tensor over the spheres [begin, end): xx, yy, zz, xy, xz, yz.
+// Plain doubles, so that the loop vectorises (Eigen's 3x3 outer products and Vec3 locals would
+// keep it scalar).
+std::array<double, 6> kinetic_sums(const Particles& p, double rotation, std::size_t begin,
+                                   std::size_t end) {
   const double* const v = p.velocity.data()->data();
   const double* const w = p.omega.data()->data();
   const double* const mass = p.mass.data();
-  const double rotation = spec_.rotational_kinetic_stress ? 1.0 : 0.0;
   const double* const inertia = p.inertia.data();
   double xx = 0, yy = 0, zz = 0, xy = 0, xz = 0, yz = 0;
 #pragma omp simd reduction(+ : xx, yy, zz, xy, xz, yz)
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const double m = mass[i], in = rotation * inertia[i];
     const double vx = v[3 * i], vy = v[3 * i + 1], vz = v[3 * i + 2];
     const double wx = w[3 * i], wy = w[3 * i + 1], wz = w[3 * i + 2];
@@ -111,8 +118,27 @@ Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
     xz += m * vx * vz + in * wx * wz;
     yz += m * vy * vz + in * wy * wz;
   }
+  return {xx, yy, zz, xy, xz, yz};
+}
+
+}  // namespace
+
+Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
+  // Summed by chunks (core/chunks.hpp), so that the tensor does not depend on the threads.
+  const double rotation = spec_.rotational_kinetic_stress ? 1.0 : 0.0;
+  // (A reference: the threads of the loop must write into this thread's vector, not their own.)
+  thread_local std::vector<std::array<double, 6>> partial_sums;
+  std::vector<std::array<double, 6>>& partial = partial_sums;
+  partial.assign(std::max<std::size_t>(1, chunk_count(p.size())), {});
+  for_each_chunk(p.size(), threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
+    partial[c] = kinetic_sums(p, rotation, begin, end);
+  });
+  std::array<double, 6> sum{};
+  for (const auto& q : partial) {
+    for (int k = 0; k < 6; ++k) sum[k] += q[k];
+  }
   Mat3 k;
-  k << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+  k << sum[0], sum[3], sum[4], sum[3], sum[1], sum[5], sum[4], sum[5], sum[2];
   return k;
 }
 
@@ -272,15 +298,17 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
   // Locals and IntegrationArrays, so that the loop vectorises (particles/particles.hpp).
   const double dt = dt_, half = 0.5 * dt_;
   const IntegrationArrays a(p);
+  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
-  for (std::size_t i = 0; i < a.size; ++i) {
-    Vec3 v = a.velocity[i];
-    scale(v);
-    v += (half / a.mass[i]) * a.force[i];
-    a.velocity[i] = v;
-    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
-    a.position[i] = to_end(to_middle(a.position[i]) + dt * v);
-  }
+    for (std::size_t i = begin; i < end; ++i) {
+      Vec3 v = a.velocity[i];
+      scale(v);
+      v += (half / a.mass[i]) * a.force[i];
+      a.velocity[i] = v;
+      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+      a.position[i] = to_end(to_middle(a.position[i]) + dt * v);
+    }
+  });
   box = end;
   velocity_gradient_integral_ += dt_ * cell_velocity_;
   elapsed_time_ += dt_;
@@ -291,13 +319,15 @@ void StressControlledIntegrator::second_half(const Box& box, Particles& p, const
   const double half = 0.5 * dt_;
   const IntegrationArrays a(p);
   // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities.
+  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
-  for (std::size_t i = 0; i < a.size; ++i) {
-    Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
-    scale(v);
-    a.velocity[i] = v;
-    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
-  }
+    for (std::size_t i = begin; i < end; ++i) {
+      Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
+      scale(v);
+      a.velocity[i] = v;
+      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+    }
+  });
   kinetic_tensor_ = kinetic_of(p);
   kick_cell(box, virial, kinetic_tensor_);
 }

@@ -74,6 +74,8 @@ class StressControlledIntegrator {
 
   const StressControlSpec& spec() const { return spec_; }
   double dt() const { return dt_; }
+  // Threads of the passes over the spheres (results do not depend on their number).
+  void set_threads(int threads) { threads_ = threads; }
 
   // Takes the cell as the reference cell and its centre as the fixed point of the dilation
   // (LAMMPS: the centre when the fix is defined) and computes the internal stress; forces and
@@ -158,6 +160,7 @@ class StressControlledIntegrator {
 
   StressControlSpec spec_;
   double dt_;
+  int threads_ = 1;
   double drag_factor_diagonal_;
   double drag_factor_shear_;
   std::size_t n_ = 0;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/chunks.hpp"
 #include "core/errors.hpp"
 
 namespace flowarrest {
@@ -17,23 +18,27 @@ VelocityVerlet::VelocityVerlet(double dt) : dt_(dt) {
 void VelocityVerlet::first_half(Particles& p) const {
   const double dt = dt_, half = 0.5 * dt_;
   const IntegrationArrays a(p);
+  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
-  for (std::size_t i = 0; i < a.size; ++i) {
-    const Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
-    a.velocity[i] = v;
-    a.position[i] += dt * v;
-    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
-  }
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
+      a.velocity[i] = v;
+      a.position[i] += dt * v;
+      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+    }
+  });
 }
 
 void VelocityVerlet::second_half(Particles& p) const {
   const double half = 0.5 * dt_;
   const IntegrationArrays a(p);
+  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
-  for (std::size_t i = 0; i < a.size; ++i) {
-    a.velocity[i] += (half / a.mass[i]) * a.force[i];
-    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
-  }
+    for (std::size_t i = begin; i < end; ++i) {
+      a.velocity[i] += (half / a.mass[i]) * a.force[i];
+      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+    }
+  });
 }
 
 }  // namespace flowarrest

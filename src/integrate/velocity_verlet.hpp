@@ -10,12 +10,15 @@ class VelocityVerlet {
  public:
   explicit VelocityVerlet(double dt);
   double dt() const { return dt_; }
+  // Threads of the passes over the spheres (results do not depend on their number).
+  void set_threads(int threads) { threads_ = threads; }
 
   void first_half(Particles& p) const;   // kick by dt/2, drift by dt
   void second_half(Particles& p) const;  // kick by dt/2 with the new forces
 
  private:
   double dt_;
+  int threads_ = 1;
 };
 
 }  // namespace flowarrest

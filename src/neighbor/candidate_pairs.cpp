@@ -1,5 +1,6 @@
 #include "neighbor/candidate_pairs.hpp"
 
+#include <atomic>
 #include <limits>
 #include <string>
 
@@ -33,6 +34,8 @@ void choose_candidates(const Box& box, const Particles& particles, const PairLis
     k += r_ij.squaredNorm() < reach * reach;
   }
   candidates.resize(k);
+  static std::atomic<std::uint64_t> choices{0};
+  candidates.generation = ++choices;
 }
 
 CandidatePairs all_listed_pairs(const Box& box, const Particles& particles, const PairList& list) {

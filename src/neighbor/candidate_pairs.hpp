@@ -26,6 +26,9 @@ struct CandidatePairs {
   std::vector<std::uint32_t> slot;
   std::vector<std::uint32_t> image;  // image code (neighbor/pair_list.hpp)
   std::vector<double> reduced_mass;
+  // Distinct for every choice made (across all CandidatePairs), so that what is derived from a
+  // choice (contact/threaded_forces.hpp) knows when it is out of date. 0: never chosen.
+  std::uint64_t generation = 0;
 
   std::size_t size() const { return slot.size(); }
   bool empty() const { return slot.empty(); }

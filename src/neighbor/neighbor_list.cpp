@@ -1,10 +1,13 @@
 #include "neighbor/neighbor_list.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
+#include "core/chunks.hpp"
 #include "core/errors.hpp"
 
 namespace flowarrest {
@@ -149,7 +152,8 @@ void NeighborList::build_all_pairs(const Box& box, const Particles& particles) {
   }
 }
 
-NeighborList::Staleness NeighborList::staleness(const Box& box, const Particles& particles) const {
+NeighborList::Staleness NeighborList::staleness(const Box& box, const Particles& particles,
+                                                int threads) const {
   const std::size_t n = particles.size();
   if (builds_ == 0 || built_positions_.size() != n || chosen_positions_.size() != n) {
     return Staleness{true, true};
@@ -166,20 +170,32 @@ NeighborList::Staleness NeighborList::staleness(const Box& box, const Particles&
   const Vec3& o = box.origin();
   const double h00 = h(0, 0), h01 = h(0, 1), h02 = h(0, 2), h11 = h(1, 1), h12 = h(1, 2),
                h22 = h(2, 2);
-  double list_sq = 0.0, candidate_sq = 0.0;
+  // Maxima: the same whatever the order, so on any number of threads (core/chunks.hpp).
+  thread_local std::vector<std::array<double, 2>> chunk_max_storage;
+  std::vector<std::array<double, 2>>& chunk_max = chunk_max_storage;
+  chunk_max.assign(std::max<std::size_t>(1, chunk_count(n)), {0.0, 0.0});
+  for_each_chunk(n, threads, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    double list_sq = 0.0, candidate_sq = 0.0;
 #pragma omp simd reduction(max : list_sq, candidate_sq)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double x = r[3 * i] - o.x(), y = r[3 * i + 1] - o.y(), z = r[3 * i + 2] - o.z();
-    const double* const b = built + 3 * i;
-    const double bx = x - (h00 * b[0] + h01 * b[1] + h02 * b[2]);
-    const double by = y - (h11 * b[1] + h12 * b[2]);
-    const double bz = z - h22 * b[2];
-    list_sq = std::max(list_sq, bx * bx + by * by + bz * bz);
-    const double* const c = chosen + 3 * i;
-    const double cx = x - (h00 * c[0] + h01 * c[1] + h02 * c[2]);
-    const double cy = y - (h11 * c[1] + h12 * c[2]);
-    const double cz = z - h22 * c[2];
-    candidate_sq = std::max(candidate_sq, cx * cx + cy * cy + cz * cz);
+    for (std::size_t i = begin; i < end; ++i) {
+      const double x = r[3 * i] - o.x(), y = r[3 * i + 1] - o.y(), z = r[3 * i + 2] - o.z();
+      const double* const b = built + 3 * i;
+      const double bx = x - (h00 * b[0] + h01 * b[1] + h02 * b[2]);
+      const double by = y - (h11 * b[1] + h12 * b[2]);
+      const double bz = z - h22 * b[2];
+      list_sq = std::max(list_sq, bx * bx + by * by + bz * bz);
+      const double* const c = chosen + 3 * i;
+      const double cx = x - (h00 * c[0] + h01 * c[1] + h02 * c[2]);
+      const double cy = y - (h11 * c[1] + h12 * c[2]);
+      const double cz = z - h22 * c[2];
+      candidate_sq = std::max(candidate_sq, cx * cx + cy * cy + cz * cz);
+    }
+    chunk_max[chunk] = {list_sq, candidate_sq};
+  });
+  double list_sq = 0.0, candidate_sq = 0.0;
+  for (const auto& m : chunk_max) {
+    list_sq = std::max(list_sq, m[0]);
+    candidate_sq = std::max(candidate_sq, m[1]);
   }
   Staleness s;
   s.list = 2.0 * std::sqrt(list_sq) + list_deformation * (max_contact_ + skin_) >= skin_;

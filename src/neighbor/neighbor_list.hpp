@@ -54,7 +54,7 @@ class NeighborList {
     bool list = false;
     bool candidates = false;
   };
-  Staleness staleness(const Box& box, const Particles& particles) const;
+  Staleness staleness(const Box& box, const Particles& particles, int threads = 1) const;
   bool needs_rebuild(const Box& box, const Particles& particles) const {
     return staleness(box, particles).list;
   }

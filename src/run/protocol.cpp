@@ -43,6 +43,7 @@ SimulationSpec simulation_spec(const RunConfig& c, std::size_t n) {
   spec.skin = c.integration.skin;
   spec.candidate_gap = c.integration.candidate_gap;
   spec.sort_interval = c.integration.sort_interval;
+  spec.threads = static_cast<int>(c.run.threads);
   StressControlSpec cell;
   cell.applied_stress = c.applied_stress();
   // physics.md: W_g = N kn d^2 / omega_g^2 with d the mean diameter (1).

@@ -14,8 +14,16 @@ Simulation::Simulation(State state, const SimulationSpec& spec)
     : state_(std::move(state)),
       spec_(spec),
       neighbors_(spec.skin, spec.candidate_gap),
-      integrator_(spec.dt) {
-  if (spec_.stress_control) cell_integrator_.emplace(*spec_.stress_control, spec_.dt);
+      integrator_(spec.dt),
+      threaded_forces_(spec.threads) {
+  if (spec_.threads < 1) {
+    throw InputError("threads", std::to_string(spec_.threads), "must be at least 1");
+  }
+  integrator_.set_threads(spec_.threads);
+  if (spec_.stress_control) {
+    cell_integrator_.emplace(*spec_.stress_control, spec_.dt);
+    cell_integrator_->set_threads(spec_.threads);
+  }
 }
 
 void Simulation::setup() {
@@ -112,7 +120,8 @@ void Simulation::deform(const Mat3& deformation) {
 }
 
 void Simulation::update_neighbors() {
-  const NeighborList::Staleness stale = neighbors_.staleness(state_.box, state_.particles);
+  const NeighborList::Staleness stale =
+      neighbors_.staleness(state_.box, state_.particles, spec_.threads);
   if (stale.list) {
     flip_cell();
     rebuild_neighbors();
@@ -155,7 +164,7 @@ void Simulation::rebuild_neighbors() {
 void Simulation::compute_forces(bool update_history) {
   sums_ = compute_pair_forces(spec_.contact, state_.box, state_.particles, neighbors_.pairs(),
                               neighbors_.candidates(), history_, update_history, spec_.dt,
-                              contact_velocity_gradient());
+                              contact_velocity_gradient(), &threaded_forces_);
 }
 
 }  // namespace flowarrest

@@ -42,6 +42,9 @@ struct SimulationSpec {
   // option). Off by default: LAMMPS' fix nph/sphere and the paper use the peculiar velocities
   // alone, and then nothing but the cell drag damps the cell's motion. No effect in a fixed cell.
   bool affine_contact_velocity = false;
+  // Threads of the step's loops (OpenMP). Results are the same bit for bit for any number
+  // (contact/threaded_forces.hpp).
+  int threads = 1;
 };
 
 class Simulation {
@@ -118,6 +121,7 @@ class Simulation {
   VelocityVerlet integrator_;
   std::optional<StressControlledIntegrator> cell_integrator_;
   ContactSums sums_;
+  ThreadedForces threaded_forces_;
   PhaseTimers timers_;
   bool ready_ = false;
   std::uint64_t last_sort_step_ = 0;

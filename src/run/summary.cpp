@@ -199,6 +199,7 @@ nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const Ti
   perf["step_seconds"] = s.step_seconds;
   perf["steps"] = s.steps;
   perf["invocations"] = s.invocations;
+  perf["threads"] = sim.spec().threads;  // of the last invocation
   const double particle_steps =
       static_cast<double>(s.steps) * static_cast<double>(sim.state().particles.size());
   perf["ns_per_particle_step"] = particle_steps > 0 ? 1e9 * s.step_seconds / particle_steps : 0.0;

@@ -181,6 +181,26 @@ TEST(Cli, SigtermCheckpointsAndResumeIsBitwise) {
   }
 }
 
+// run.threads reaches the engine, and a run on two threads writes the files of one thread, byte
+// for byte (N and phi large enough for several blocks of pairs and chunks of spheres), and may be
+// resumed on another number of threads.
+TEST(Cli, TwoThreadsWriteTheFilesOfOne) {
+  test::ScratchDir dir;
+  test::write_text(
+      dir / "big.toml",
+      "[system]\nn = 5000\nseed = 2\n[initial]\nvolume_fraction = 0.3\n[stress]\ntau_ratio = 0.3\n"
+      "[run]\nt_max = 40\noutput_interval = 2\n");
+  ASSERT_EQ(run(dir, "run " + dir / "big.toml" + " --out " + dir / "one -q").status, 0);
+  const Outcome two = run(dir, "run " + dir / "big.toml" + " --out " + dir / "two -q --set " +
+                                   "run.threads=2 --stop-at-step 1000");
+  ASSERT_EQ(two.status, 75) << two.err;
+  ASSERT_EQ(run(dir, "resume " + dir / "two -q --set run.threads=3").status, 0);
+  EXPECT_NE(test::file_bytes(dir / "two/summary.json").find("\"threads\": 3"), std::string::npos);
+  for (const char* f : {"timeseries.csv", "final.data"}) {
+    EXPECT_EQ(test::file_bytes(dir / "one/" + f), test::file_bytes(dir / "two/" + f)) << f;
+  }
+}
+
 TEST(Cli, ResumeRefusesACorruptCheckpoint) {
   test::ScratchDir dir;
   test::write_text(dir / "ok.toml", small_run);

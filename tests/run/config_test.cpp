@@ -134,7 +134,9 @@ TEST(Config, ValuesOutOfRange) {
   EXPECT_EQ(e.field(), "stress.p_a");
   e = error_of("[cell]\nflip_tilt = 0.4\n");
   EXPECT_EQ(e.field(), "cell.flip_tilt");
-  e = error_of("[run]\nthreads = 4\n");
+  e = error_of("[run]\nthreads = 0\n");
+  EXPECT_EQ(e.field(), "run.threads");
+  e = error_of("[run]\nthreads = 5000\n");
   EXPECT_EQ(e.field(), "run.threads");
   e = error_of("[initial]\nsource = \"lattice\"\n");
   EXPECT_EQ(e.field(), "initial.source");

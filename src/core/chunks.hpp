@@ -1,0 +1,37 @@
+// Loops over the spheres on several threads with results that do not depend on how many: the
+// index range is cut into chunks of a fixed size (not one chunk per thread), so that each sphere
+// is computed by the same code at the same place of the same chunk whatever the thread count
+// (a vectorised loop treats a chunk's last few elements in its scalar remainder, whose
+// floating-point contractions may differ from the vector body's), and sums over chunks are
+// added in chunk order. A range of one chunk (the paper's N = 1000) runs outside any parallel
+// region, as the loops did before threads.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+
+namespace flowarrest {
+
+inline constexpr std::size_t chunk_size = 4096;
+
+inline std::size_t chunk_count(std::size_t n) {
+  return (n + chunk_size - 1) / chunk_size;
+}
+
+// Calls body(chunk, begin, end) for every chunk of [0, n), spread over `threads` threads.
+template <class Body>
+void for_each_chunk(std::size_t n, int threads, Body&& body) {
+  if (n <= chunk_size) {
+    body(std::size_t{0}, std::size_t{0}, n);
+    return;
+  }
+  const std::int64_t chunks = static_cast<std::int64_t>(chunk_count(n));
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
+  for (std::int64_t c = 0; c < chunks; ++c) {
+    const std::size_t begin = static_cast<std::size_t>(c) * chunk_size;
+    body(static_cast<std::size_t>(c), begin, std::min(n, begin + chunk_size));
+  }
+}
+
+}  // namespace flowarrest

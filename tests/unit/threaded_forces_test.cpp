@@ -1,0 +1,123 @@
+// Threads within one run (contact/threaded_forces.hpp, core/chunks.hpp): the force loop and a
+// whole stress-controlled simulation give the same numbers, bit for bit, on 1, 2 and 3 threads,
+// in systems large enough for several blocks of pairs and several chunks of spheres.
+#include "contact/threaded_forces.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "contact/contact_history.hpp"
+#include "contact/hooke_history.hpp"
+#include "contact/pair_forces.hpp"
+#include "core/chunks.hpp"
+#include "neighbor/neighbor_list.hpp"
+#include "run/simulation.hpp"
+#include "test_random.hpp"
+
+namespace flowarrest {
+namespace {
+
+// A random, overlapping packing (phi ~ 0.62) of n spheres in a tilted cell, moving and spinning.
+State random_packing(std::size_t n, test::Random& random) {
+  const double side = std::cbrt(static_cast<double>(n) * 0.5236 / 0.62);
+  State s{Box::from_lammps(Vec3::Zero(), Vec3(side, side, side), 0.2 * side, 0.0, 0.0), {}, 0};
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 fractional(random.uniform(0, 1), random.uniform(0, 1), random.uniform(0, 1));
+    const std::size_t i =
+        s.particles.add(static_cast<std::int64_t>(k + 1), random.uniform(0.95, 1.05),
+                        unit_mass_density, s.box.cartesian(fractional));
+    s.particles.velocity[i] = random.vector(-0.05, 0.05);
+    s.particles.omega[i] = random.vector(-0.05, 0.05);
+  }
+  return s;
+}
+
+TEST(ThreadedForces, AnyThreadCountGivesTheOneThreadForcesBitwise) {
+  test::Random random(31);
+  State one = random_packing(4000, random);
+  NeighborList neighbors(0.3, 0.05);
+  neighbors.build(one.box, one.particles);
+  const PairList& list = neighbors.pairs();
+  ASSERT_GT(list.pairs(), 2 * detail::slots_per_block) << "the test needs several blocks";
+  HookeHistory model;
+  model.mu_s = 0.5;
+  std::vector<State> copies{one, one};
+  std::vector<ThreadedForces> threaded{ThreadedForces(2), ThreadedForces(3)};
+  ThreadedForces single(1);
+  ContactHistory reference;
+  reference.slots().assign(list.pairs(), Vec3::Zero());
+  std::vector<ContactHistory> histories(2, reference);
+  const std::vector<Vec3> home = one.particles.position;
+  std::size_t choices = 0;
+  for (int step = 0; step < 12; ++step) {
+    const ContactSums a =
+        compute_pair_forces(model, one.box, one.particles, list, neighbors.candidates(), reference,
+                            true, 0.02, nullptr, &single);
+    ASSERT_GT(a.contacts, one.particles.size());
+    for (std::size_t t = 0; t < copies.size(); ++t) {
+      const ContactSums b = compute_pair_forces(model, copies[t].box, copies[t].particles, list,
+                                                neighbors.candidates(), histories[t], true, 0.02,
+                                                nullptr, &threaded[t]);
+      const int threads = threaded[t].threads();
+      ASSERT_EQ(a.contacts, b.contacts) << threads << " threads, step " << step;
+      ASSERT_EQ(a.virial, b.virial) << threads << " threads, step " << step;
+      ASSERT_EQ(a.elastic_energy, b.elastic_energy) << threads << " threads, step " << step;
+      ASSERT_EQ(one.particles.force, copies[t].particles.force) << threads << " threads";
+      ASSERT_EQ(one.particles.torque, copies[t].particles.torque) << threads << " threads";
+      ASSERT_EQ(reference.slots(), histories[t].slots()) << threads << " threads";
+    }
+    // New positions near home: contacts form and break, and the candidates are chosen again
+    // (the threaded loop then indexes the spheres' candidates anew).
+    for (std::size_t i = 0; i < one.particles.size(); ++i) {
+      one.particles.position[i] = home[i] + random.vector(-0.02, 0.02);
+      for (State& c : copies) c.particles.position[i] = one.particles.position[i];
+    }
+    ASSERT_FALSE(neighbors.staleness(one.box, one.particles).list);
+    if (neighbors.staleness(one.box, one.particles).candidates) {
+      neighbors.choose_candidates(one.box, one.particles);
+      reference.erase_non_candidates(neighbors.candidates());
+      for (ContactHistory& h : histories) h.erase_non_candidates(neighbors.candidates());
+      ++choices;
+    }
+  }
+  EXPECT_GT(choices, 3u);
+}
+
+// A stress-controlled run from an over-compressed packing (the cell expands: neighbour rebuilds,
+// memory sorts and new candidates all happen) is the same on 1, 2 and 3 threads.
+TEST(ThreadedForces, AStressControlledRunIsTheSameOnAnyNumberOfThreads) {
+  test::Random random(7);
+  const State start = random_packing(3 * chunk_size / 2 + 7, random);
+  auto run = [&](int threads) {
+    SimulationSpec spec;
+    spec.threads = threads;
+    spec.sort_interval = 50;
+    StressControlSpec cell;
+    cell.applied_stress = StressControlSpec::paper_stress(1e-3, 2e-4);
+    cell.cell_mass = StressControlSpec::paper_cell_mass(start.particles.size(), 0.1);
+    cell.volumetric_drag = 2e-3;
+    spec.stress_control = cell;
+    Simulation sim(start, spec);
+    sim.run(300);
+    EXPECT_GT(sim.neighbors().builds(), 2u) << "the run must rebuild its list";
+    EXPECT_GT(sim.neighbors().pairs().pairs(), 2 * detail::slots_per_block) << "several blocks";
+    return sim;
+  };
+  const Simulation one = run(1);
+  for (int threads : {2, 3}) {
+    const Simulation other = run(threads);
+    const Particles &a = one.state().particles, &b = other.state().particles;
+    EXPECT_EQ(a.id, b.id) << threads << " threads";
+    EXPECT_EQ(a.position, b.position) << threads << " threads";
+    EXPECT_EQ(a.velocity, b.velocity) << threads << " threads";
+    EXPECT_EQ(a.omega, b.omega) << threads << " threads";
+    EXPECT_EQ(one.state().box.h(), other.state().box.h()) << threads << " threads";
+    EXPECT_EQ(one.stress_control()->cell_velocity(), other.stress_control()->cell_velocity());
+    EXPECT_EQ(one.history().slots(), other.history().slots()) << threads << " threads";
+  }
+}
+
+}  // namespace
+}  // namespace flowarrest
