@@ -141,7 +141,10 @@ TEST(Cli, ForceReplacesOnlyARunAndOnlyItsFiles) {
 
 TEST(Cli, SigtermCheckpointsAndResumeIsBitwise) {
   test::ScratchDir dir;
-  test::write_text(dir / "ok.toml", small_run);
+  // Long after the signal's moment (t = 900), so that no machine finishes before it.
+  test::write_text(dir / "ok.toml",
+                   "[system]\nn = 300\nseed = 4\n[stress]\ntau_ratio = 0.6\n[run]\nt_max = 4000\n"
+                   "snapshot_interval = 500\ncheckpoint_interval = 300\n");
   const Outcome whole =
       run(dir, "run '" + (dir / "ok.toml") + "' --out '" + (dir / "whole") + "' -q");
   ASSERT_EQ(whole.status, 0) << whole.err;
@@ -167,14 +170,14 @@ TEST(Cli, SigtermCheckpointsAndResumeIsBitwise) {
   int raw = 0;
   waitpid(pid, &raw, 0);
   ASSERT_TRUE(WIFEXITED(raw));
-  if (WEXITSTATUS(raw) == 0) GTEST_SKIP() << "the run finished before the signal";
+  ASSERT_NE(WEXITSTATUS(raw), 0) << "the run finished before the signal";
   EXPECT_EQ(WEXITSTATUS(raw), 128 + SIGTERM);
   EXPECT_NE(test::file_bytes(dir / "cut/summary.json").find("\"interrupted\""), std::string::npos);
 
   const Outcome resumed = run(dir, "resume '" + (dir / "cut") + "' -q");
   ASSERT_EQ(resumed.status, 0) << resumed.err;
   for (const char* f : {"timeseries.csv", "final.data", "snapshots/particles.0000050000.dump",
-                        "snapshots/contacts.0000055000.dump"}) {
+                        "snapshots/contacts.0000200000.dump"}) {
     const std::string a = test::file_bytes(dir / "whole/" + f);
     ASSERT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == test::file_bytes(dir / "cut/" + f)) << f << " differs";
@@ -223,10 +226,10 @@ TEST(Cli, ResumeRefusesACorruptCheckpoint) {
 }
 
 TEST(Cli, PlotWritesTheFigures) {
-  if (!fs::exists("/usr/bin/python3") ||
-      std::system("/usr/bin/python3 -c 'import numpy, matplotlib' 2>/dev/null") != 0) {
-    GTEST_SKIP() << "/usr/bin/python3 with numpy and matplotlib is not installed";
-  }
+  // scripts/install-dependencies.sh installs them: a missing one is a failure, not a skip.
+  ASSERT_EQ(std::system("/usr/bin/python3 -c 'import numpy, matplotlib' 2>/dev/null"), 0)
+      << "/usr/bin/python3 with numpy and matplotlib is not installed "
+         "(scripts/install-dependencies.sh)";
   test::ScratchDir dir;
   test::write_text(dir / "ok.toml", small_run);
   ASSERT_EQ(run(dir, "run '" + (dir / "ok.toml") + "' --out '" + (dir / "r") + "' -q").status, 0);
