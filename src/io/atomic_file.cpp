@@ -26,12 +26,16 @@ class FileBuffer : public std::streambuf {
     if (fd_ >= 0) ::close(fd_);
   }
 
-  // Writes what is buffered and closes the file (close reports some errors, e.g. of a network
-  // file system, that no write did). Returns false with error() set on failure.
+  // Writes what is buffered, forces it to the disk and closes the file (close reports some
+  // errors, e.g. of a network file system, that no write did). Without the fsync a crash of the
+  // machine soon after the rename could leave the new name on an empty or partial file on file
+  // systems that order metadata before data. Returns false with error() set on failure.
   bool finish() {
     const bool flushed = drain();
     const int fd = fd_;
     fd_ = -1;
+    // EINVAL: a file that cannot be synchronised (a pipe, some special files); nothing to do.
+    if (flushed && ::fsync(fd) != 0 && errno != EINVAL && error_ == 0) error_ = errno;
     if (::close(fd) != 0 && error_ == 0) error_ = errno;
     return flushed && error_ == 0;
   }

@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -187,14 +190,22 @@ TimeSeriesWriter::~TimeSeriesWriter() {
   if (file_) std::fclose(file_);
 }
 
+namespace {
+
+// The reason comes from errno, read at once (a full disk reads "No space left on device").
+std::runtime_error file_error(const std::string& what, const std::string& path) {
+  return std::runtime_error(what + " '" + path + "': " + std::strerror(errno));
+}
+
+}  // namespace
+
 TimeSeriesWriter TimeSeriesWriter::create(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw std::runtime_error("cannot open '" + path + "' for writing");
+  if (!f) throw file_error("cannot open for writing", path);
   TimeSeriesWriter w(path, f, 0);
   const std::string h = header_line();
-  if (std::fwrite(h.data(), 1, h.size(), f) != h.size()) {
-    throw std::runtime_error("error while writing '" + path + "'");
-  }
+  if (std::fwrite(h.data(), 1, h.size(), f) != h.size())
+    throw file_error("error while writing", path);
   w.bytes_ = h.size();
   return w;
 }
@@ -218,21 +229,21 @@ TimeSeriesWriter TimeSeriesWriter::resume(const std::string& path, std::uint64_t
   std::filesystem::resize_file(path, bytes, ec);
   if (ec) throw std::runtime_error("cannot cut '" + path + "' back: " + ec.message());
   std::FILE* f = std::fopen(path.c_str(), "ab");
-  if (!f) throw std::runtime_error("cannot open '" + path + "' for appending");
+  if (!f) throw file_error("cannot open for appending", path);
   return TimeSeriesWriter(path, f, bytes);
 }
 
 void TimeSeriesWriter::append(const Row& row) {
   const std::string line = format_row(row);
   if (std::fwrite(line.data(), 1, line.size(), file_) != line.size()) {
-    throw std::runtime_error("error while writing '" + path_ + "'");
+    throw file_error("error while writing", path_);
   }
   bytes_ += line.size();
 }
 
 void TimeSeriesWriter::sync() {
-  if (std::fflush(file_) != 0) throw std::runtime_error("error while writing '" + path_ + "'");
-  ::fsync(::fileno(file_));
+  if (std::fflush(file_) != 0) throw file_error("error while writing", path_);
+  if (::fsync(::fileno(file_)) != 0 && errno != EINVAL) throw file_error("cannot sync", path_);
 }
 
 std::size_t TimeSeries::column(const std::string& name) const {

@@ -14,6 +14,7 @@
 #include "io/atomic_file.hpp"
 #include "io/lammps_data.hpp"
 #include "io/snapshot_dump.hpp"
+#include "run/timeseries.hpp"
 
 namespace flowarrest {
 namespace {
@@ -111,6 +112,23 @@ TEST_F(WriteErrors, WritingSaysWhyAndKeepsTheOldFile) {
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()), old);
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1)
       << "the temporary file was left behind";
+}
+
+// The time series is appended through stdio, which reports a failed write at the flush: the
+// message still carries the reason.
+TEST_F(WriteErrors, TheTimeSeriesSaysWhy) {
+  const std::string target = path("timeseries.csv");
+  const std::string reason = std::strerror(EFBIG);
+  std::string m;
+  {
+    FileSizeLimit limit(100);  // shorter than the header line
+    m = message_of([&] {
+      TimeSeriesWriter w = TimeSeriesWriter::create(target);
+      w.sync();
+    });
+  }
+  EXPECT_NE(m.find("timeseries.csv"), std::string::npos) << m;
+  EXPECT_NE(m.find(reason), std::string::npos) << m;
 }
 
 }  // namespace
