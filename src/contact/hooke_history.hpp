@@ -1,86 +1,28 @@
 // Hookean spring-dashpot contact with Coulomb friction and a tangential spring (Silbert et al.
-// 2001), with the semantics of LAMMPS pair gran/hooke/history. This is the reference example of
-// a contact model: a model is a small value holding its parameters whose evaluate() takes an
-// immutable ContactGeometry and the pair's history and returns the force and torques.
-//
-// Equations (physics.md "Contact model"), for spheres i, j with r_ij = r_i - r_j, n = r_ij / r,
-// overlap delta = R_i + R_j - r > 0 and m_eff = m_i m_j / (m_i + m_j):
-//   normal:      F_n = (kn delta - m_eff gamma_n v_n) n,            v_n = v_ij . n
-//   sliding:     w = v_t - (R_i omega_i + R_j omega_j) x n,         v_t = v_ij - v_n n
-//   history:     xi += w dt, then xi -= (xi . n) n   (rotates the spring into the tangent plane)
-//   tangential:  F_t = -kt xi - m_eff gamma_t w, capped at mu_s |kn delta - m_eff gamma_n v_n|;
-//                when capped, xi is reset so that -kt xi - m_eff gamma_t w equals the capped force
-//   torques:     T_i = -R_i n x F_t, T_j = -R_j n x F_t; the force on j is -(F_n + F_t).
+// 2001), with the semantics of LAMMPS pair gran/hooke/history: the law of
+// contact/spring_dashpot.hpp with s = 1. The paper's model and the engine's default
+// (contact.model = "hooke_history"); contact/contact_model.hpp has the contract it keeps.
 #pragma once
 
-#include <cmath>
-
-#include "contact/contact_geometry.hpp"
-#include "core/types.hpp"
+#include "contact/contact_model.hpp"
+#include "contact/spring_dashpot.hpp"
 
 namespace flowarrest {
 
-struct ContactForce {
-  Vec3 force_on_i;  // F_n + F_t; the force on j is its negative
-  Vec3 torque_i;
-  Vec3 torque_j;
-  double normal_magnitude;  // kn delta - m_eff gamma_n v_n (negative when damping pulls)
-  double elastic_energy;    // kn delta^2 / 2 + kt |xi|^2 / 2, after the history update
-};
-
-struct HookeHistory {
-  double kn = 1.0;
-  double kt = 1.0;
-  double gamma_n = 0.5;  // rate, multiplied by m_eff
-  double gamma_t = 0.25;
-  double mu_s = 1.0;
-  // LAMMPS' limit_damping: a normal force that damping would make attractive is set to zero.
-  bool limit_damping = false;
-
-  // Force for a touching pair. With update_history false the spring xi is read but not advanced
-  // (LAMMPS' setup force evaluation at step 0 works so). Written without branches (the Coulomb
-  // cap and limit_damping are selects) so that a loop over contacts vectorises
-  // (contact/pair_forces.hpp).
+struct HookeHistory : SpringDashpotParameters {
+  // With update_history false the spring xi is read but not advanced (LAMMPS' setup force
+  // evaluation at step 0 works so).
   [[gnu::always_inline]] ContactForce evaluate(const ContactGeometry& g, Vec3& xi,
                                                bool update_history, double dt) const {
-    const double r = std::sqrt(g.r_sq);
-    const double r_inv = 1.0 / r;
-    const Vec3 n = g.r_ij * r_inv;
-    const double overlap = g.radius_i + g.radius_j - r;
-
-    const double v_n = g.v_ij.dot(n);
-    const Vec3 v_t = g.v_ij - v_n * n;
-    const Vec3 w = v_t - g.spin_sum.cross(n);
-
-    const double elastic_normal = kn * overlap - g.m_eff * gamma_n * v_n;
-    const double normal = limit_damping && elastic_normal < 0.0 ? 0.0 : elastic_normal;
-
-    if (update_history) {
-      xi += w * dt;
-      xi -= xi.dot(n) * n;
-    }
-    const Vec3 f_trial = -kt * xi - g.m_eff * gamma_t * w;
-    const double limit = mu_s * std::abs(normal);
-    // Compared squared; the square root matters only for the (rare) sliding contacts.
-    const double f_trial_sq = f_trial.squaredNorm();
-    const bool sliding = f_trial_sq > limit * limit;
-    // As LAMMPS: a contact with no spring yet (first touch at setup) whose damping alone exceeds
-    // the Coulomb limit carries no tangential force.
-    const bool has_spring = xi.squaredNorm() != 0.0;
-    const double scale = !sliding ? 1.0 : has_spring ? limit / std::sqrt(f_trial_sq) : 0.0;
-    const Vec3 f_t = scale * f_trial;
-    // A capped spring is reset so that -kt xi - m_eff gamma_t w equals the capped force. (Nested
-    // selects of single conditions: a loop over contacts vectorises only so.)
-    const Vec3 damping_part = (g.m_eff * (gamma_t / kt)) * w;
-    const Vec3 capped = scale * (xi + damping_part) - damping_part;
-    xi = Vec3(sliding ? (has_spring ? capped.x() : xi.x()) : xi.x(),
-              sliding ? (has_spring ? capped.y() : xi.y()) : xi.y(),
-              sliding ? (has_spring ? capped.z() : xi.z()) : xi.z());
-
-    const Vec3 n_cross_ft = n.cross(f_t);
-    return ContactForce{normal * n + f_t, -g.radius_i * n_cross_ft, -g.radius_j * n_cross_ft,
-                        normal, 0.5 * kn * overlap * overlap + 0.5 * kt * xi.squaredNorm()};
+    struct Scale {
+      double s, energy_normal;
+    };
+    return detail::spring_dashpot(*this, g, xi, update_history, dt, [](double, double, double) {
+      return Scale{1.0, 1.0};
+    });
   }
 };
+
+static_assert(ContactModel<HookeHistory>);
 
 }  // namespace flowarrest

@@ -22,8 +22,8 @@
 #include "box/box.hpp"
 #include "contact/contact_batch.hpp"
 #include "contact/contact_history.hpp"
+#include "contact/contact_model.hpp"
 #include "contact/gather_inputs.hpp"
-#include "contact/hooke_history.hpp"
 #include "contact/packed_spheres.hpp"
 #include "contact/scatter_results.hpp"
 #include "contact/select_touching.hpp"
@@ -170,7 +170,7 @@ struct KeepInSlots {
 // The blocks and the batches within them are fixed by the slots and the touching pairs alone
 // (the candidates are a subsequence of the slots): the sums of a batch are grouped by lanes, so
 // every sum is independent of which candidates were tested and of the threads.
-template <class Model>
+template <ContactModel Model>
 ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p,
                                 const PairList& list, const CandidatePairs& candidates,
                                 ContactHistory& history, bool update_history, double dt,
@@ -246,7 +246,7 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
 }
 
 // The same, testing every listed pair.
-template <class Model>
+template <ContactModel Model>
 ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p,
                                 const PairList& list, ContactHistory& history, bool update_history,
                                 double dt, const Mat3* affine_gradient = nullptr,

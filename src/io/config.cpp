@@ -76,6 +76,15 @@ const std::vector<Key>& table() {
        Text{[](RunConfig& c) { return &c.initial.file; }}},
       {"initial.volume_fraction", "-", "volume fraction of the random gas",
        F64{[](RunConfig& c) { return &c.initial.volume_fraction; }}, Range{0, 0.5, true}},
+      {"contact.model",
+       "-",
+       "contact law: hooke_history (Hookean spring-dashpot with Coulomb friction, LAMMPS "
+       "gran/hooke/history; the paper's) or hertz_history (Hertz-Mindlin: every stiffness and "
+       "damping times sqrt(delta R_i R_j / (R_i + R_j)), LAMMPS gran/hertz/history; kn is then a "
+       "modulus); docs/model.md",
+       Text{[](RunConfig& c) { return &c.contact.model; }},
+       Range{},
+       {"hooke_history", "hertz_history"}},
       {"contact.kn", "kn", "normal spring stiffness",
        F64{[](RunConfig& c) { return &c.contact.kn; }}, Range{0, inf, true, true}},
       {"contact.kt", "kn",

@@ -36,6 +36,7 @@ struct RunConfig {
     double volume_fraction = 0.05;      // of the random gas
   } initial;
   struct Contact {
+    std::string model = "hooke_history";  // hooke_history | hertz_history
     double kn = 1.0;
     double kt = 1.0;
     double gamma_n = 0.5;

@@ -21,7 +21,7 @@
 #include "box/box.hpp"
 #include "contact/contact_geometry.hpp"
 #include "contact/contact_history.hpp"
-#include "contact/hooke_history.hpp"
+#include "contact/contact_model.hpp"
 #include "core/errors.hpp"
 #include "core/types.hpp"
 #include "neighbor/pair_list.hpp"
@@ -76,7 +76,7 @@ ContactNetwork contact_network_from(std::span<const PlainContact> contacts);
 // gives them in the current state. `history` must hold one spring per listed pair (as after
 // Simulation::setup()); the springs are copied, never changed. Throws SimulationError otherwise.
 // affine_gradient as for compute_pair_forces (Simulation::contact_velocity_gradient()).
-template <class Model>
+template <ContactModel Model>
 void build_contact_network(ContactNetwork& out, const Model& model, const Box& box,
                            const Particles& p, const PairList& list, const ContactHistory& history,
                            const Mat3* affine_gradient = nullptr) {
@@ -105,7 +105,7 @@ void build_contact_network(ContactNetwork& out, const Model& model, const Box& b
   }
 }
 
-template <class Model>
+template <ContactModel Model>
 ContactNetwork contact_network(const Model& model, const Box& box, const Particles& p,
                                const PairList& list, const ContactHistory& history) {
   ContactNetwork out;

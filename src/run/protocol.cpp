@@ -32,6 +32,7 @@ const char* to_string(StopReason reason) {
 
 SimulationSpec simulation_spec(const RunConfig& c, std::size_t n) {
   SimulationSpec spec;
+  spec.contact_law = contact_law_named(c.contact.model);
   spec.contact.kn = c.contact.kn;
   spec.contact.kt = c.contact.kt;
   spec.contact.gamma_n = c.contact.gamma_n;
@@ -149,9 +150,11 @@ Protocol::Protocol(const RunConfig& config, Checkpoint cp)
 
 const ContactNetwork& Protocol::contact_network() {
   if (network_step_ != step()) {
-    build_contact_network(network_, sim_.spec().contact, sim_.state().box, sim_.state().particles,
-                          sim_.neighbors().pairs(), sim_.history(),
-                          sim_.contact_velocity_gradient());
+    with_contact_model(sim_.spec().contact_law, sim_.spec().contact, [&](const auto& model) {
+      build_contact_network(network_, model, sim_.state().box, sim_.state().particles,
+                            sim_.neighbors().pairs(), sim_.history(),
+                            sim_.contact_velocity_gradient());
+    });
     network_step_ = step();
   }
   return network_;

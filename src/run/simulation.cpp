@@ -162,9 +162,11 @@ void Simulation::rebuild_neighbors() {
 }
 
 void Simulation::compute_forces(bool update_history) {
-  sums_ = compute_pair_forces(spec_.contact, state_.box, state_.particles, neighbors_.pairs(),
-                              neighbors_.candidates(), history_, update_history, spec_.dt,
-                              contact_velocity_gradient(), &threaded_forces_);
+  sums_ = with_contact_model(spec_.contact_law, spec_.contact, [&](const auto& model) {
+    return compute_pair_forces(model, state_.box, state_.particles, neighbors_.pairs(),
+                               neighbors_.candidates(), history_, update_history, spec_.dt,
+                               contact_velocity_gradient(), &threaded_forces_);
+  });
 }
 
 }  // namespace flowarrest

@@ -7,7 +7,7 @@
 
 #include "box/box.hpp"
 #include "contact/contact_history.hpp"
-#include "contact/hooke_history.hpp"
+#include "contact/contact_models.hpp"
 #include "contact/pair_forces.hpp"
 #include "core/phase_timer.hpp"
 #include "integrate/stress_controlled.hpp"
@@ -24,7 +24,9 @@ struct State {
 };
 
 struct SimulationSpec {
-  HookeHistory contact;
+  // The contact model (contact/contact_models.hpp) and its parameters.
+  ContactLaw contact_law = ContactLaw::hooke_history;
+  SpringDashpotParameters contact;
   double dt = 0.02;
   double skin = 0.3;
   // The force loop tests the listed pairs closer than this gap, chosen again as displacements

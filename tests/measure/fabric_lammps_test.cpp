@@ -149,8 +149,8 @@ struct Ours {
 
 Ours measure_ours(const Simulation& sim) {
   const State& s = sim.state();
-  const ContactNetwork network = contact_network(sim.spec().contact, s.box, s.particles,
-                                                 sim.neighbors().pairs(), sim.history());
+  const ContactNetwork network = contact_network(
+      HookeHistory{sim.spec().contact}, s.box, s.particles, sim.neighbors().pairs(), sim.history());
   Ours o;
   o.contacts = network.size();
   for (double fn : network.normal_force) o.tensile += fn < 0.0;

@@ -56,7 +56,7 @@ TEST(MeasurementCost, SmallAgainstTheStepLoop) {
     t0 = Clock::now();
     for (int m = 0; m < measurements; ++m) {
       const State& s = sim.state();
-      build_contact_network(network, sim.spec().contact, s.box, s.particles,
+      build_contact_network(network, HookeHistory{sim.spec().contact}, s.box, s.particles,
                             sim.neighbors().pairs(), sim.history());
       const Measurements result = measure(network, s.box, s.particles);
       checksum += result.stress.ratio;

@@ -134,6 +134,8 @@ TEST(Config, ValuesOutOfRange) {
   EXPECT_EQ(e.field(), "stress.p_a");
   e = error_of("[cell]\nflip_tilt = 0.4\n");
   EXPECT_EQ(e.field(), "cell.flip_tilt");
+  e = error_of("[contact]\nmodel = \"hertz\"\n");
+  EXPECT_EQ(e.field(), "contact.model");
   e = error_of("[run]\nthreads = 0\n");
   EXPECT_EQ(e.field(), "run.threads");
   e = error_of("[run]\nthreads = 5000\n");

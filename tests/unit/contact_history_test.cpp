@@ -179,7 +179,7 @@ TEST(ContactHistory, ForcedRebuildKeepsEverySpring) {
         const Vec3 sep = p.position[i] - p.position[j] - shifts[list.image[s]];
         const ContactGeometry g = contact_geometry(p, i, j, sep);
         const Vec3 before_model = xi;
-        sim.spec().contact.evaluate(g, xi, /*update_history=*/false, sim.spec().dt);
+        HookeHistory{sim.spec().contact}.evaluate(g, xi, /*update_history=*/false, sim.spec().dt);
         const bool cap = xi != before_model;
         if (p.id[i] < p.id[j]) {
           by_ids[{p.id[i], p.id[j]}] = {xi, sep, list.image[s], s, p.id[i], cap};

@@ -8,9 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
+#include <type_traits>
 #include <utility>
 
 #include "contact/contact_history.hpp"
+#include "contact/hertz_history.hpp"
 #include "contact/hooke_history.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "test_random.hpp"
@@ -20,8 +23,9 @@ namespace {
 
 // What the batched loop must reproduce: every listed pair in list order, the model called on it
 // directly, the spring of a pair that does not touch erased.
-ContactSums reference_forces(const HookeHistory& model, const Box& box, Particles& p,
-                             const PairList& list, std::vector<Vec3>& xi, bool update, double dt) {
+template <class Model>
+ContactSums reference_forces(const Model& model, const Box& box, Particles& p, const PairList& list,
+                             std::vector<Vec3>& xi, bool update, double dt) {
   for (std::size_t i = 0; i < p.size(); ++i) {
     p.force[i].setZero();
     p.torque[i].setZero();
@@ -73,7 +77,20 @@ Particles random_packing(const Box& box, std::size_t n, test::Random& random) {
   return p;
 }
 
-TEST(PairForces, BatchedLoopEqualsPairByPairLoopWhileContactsFormAndBreak) {
+// The batched loop is a template on the model: it is tested with each (typed tests).
+template <class Model>
+class PairForcesOfEveryModel : public ::testing::Test {};
+class ModelNames {
+ public:
+  template <class T>
+  static std::string GetName(int) {
+    return std::is_same_v<T, HookeHistory> ? "HookeHistory" : "HertzHistory";
+  }
+};
+using Models = ::testing::Types<HookeHistory, HertzHistory>;
+TYPED_TEST_SUITE(PairForcesOfEveryModel, Models, ModelNames);
+
+TYPED_TEST(PairForcesOfEveryModel, BatchedLoopEqualsPairByPairLoopWhileContactsFormAndBreak) {
   test::Random random(7);
   const Box box = Box::from_lammps(Vec3::Zero(), Vec3(9.0, 10.0, 11.0), 3.5, -2.0, 4.0);
   const std::size_t n = 1300;  // phi ~ 0.66
@@ -83,7 +100,7 @@ TEST(PairForces, BatchedLoopEqualsPairByPairLoopWhileContactsFormAndBreak) {
   const PairList& list = neighbors.pairs();
   ASSERT_GT(list.pairs(), 4 * detail::ContactBatch::capacity) << "several chunks";
 
-  HookeHistory model;
+  TypeParam model;
   model.mu_s = 0.3;  // many sliding contacts too
   ContactHistory history;
   history.slots().assign(list.pairs(), Vec3::Zero());

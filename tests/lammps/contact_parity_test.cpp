@@ -1,6 +1,7 @@
-// Parity of the contact model and the integrator with LAMMPS (pair gran/hooke/history, fix
-// nve/sphere) on one data file: a dense frictional packing (mu_s = 1) of 1000 spheres in a tilted
-// triclinic cell, with the packing's own velocities and random angular velocities.
+// Parity of the contact models and the integrator with LAMMPS (pair gran/hooke/history and
+// gran/hertz/history, fix nve/sphere) on one data file: a dense frictional packing (mu_s = 1) of
+// 1000 spheres in a tilted triclinic cell, with the packing's own velocities and random angular
+// velocities. Every test runs for each model (typed tests), at the same tolerances.
 //
 // (a) step 0 (`run 0`, no history update at setup): forces, torques, the virial pressure tensor
 //     and the contact count;
@@ -26,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "contact/contact_models.hpp"
 #include "io/lammps_data.hpp"
 #include "lammps_runner.hpp"
 #include "particles/initial_state.hpp"
@@ -82,13 +84,13 @@ State tilted_dense_packing() {
 }
 
 constexpr const char* lammps_script =
-    R"lmp(# flowarrest parity run: pair gran/hooke/history + fix nve/sphere
+    R"lmp(# flowarrest parity run: pair {pair_style} + fix nve/sphere
 units lj
 atom_style sphere
 boundary p p p
 comm_modify vel yes
 read_data packing.data
-pair_style gran/hooke/history 1.0 1.0 0.5 0.25 1.0 1
+pair_style {pair_style} 1.0 1.0 0.5 0.25 1.0 1
 pair_coeff * *
 neighbor 0.3 bin
 neigh_modify delay 0 every 1 check yes
@@ -136,11 +138,12 @@ std::vector<Vec3> by_dump_order(const Particles& p, const std::vector<Vec3>& val
 // the Coulomb limit in the current state: a diagnostic of how much of the sliding branch (and, at
 // step 0 where every spring is zero, of the branch that drops the tangential force) a comparison
 // exercises. After a step it is approximate: the forces of the step used the half-kicked
-// velocities.
+// velocities. (Hooke's forces: Hertz's are both multiplied by the same factor, so the comparison
+// is the same.)
 std::size_t contacts_at_coulomb_limit(const Simulation& sim) {
   const State& s = sim.state();
   const Particles& p = s.particles;
-  const HookeHistory& model = sim.spec().contact;
+  const HookeHistory model{sim.spec().contact};
   const PairList& list = sim.neighbors().pairs();
   const auto shifts = image_shifts(s.box);
   std::size_t count = 0;
@@ -163,9 +166,36 @@ std::size_t contacts_at_coulomb_limit(const Simulation& sim) {
   return count;
 }
 
-// The packing, the LAMMPS run on it, and flowarrest's runs on the same file, done once for the
-// whole suite.
-class HookeHistoryParity : public ::testing::Test {
+// remapped_torque: the tolerance of the torques at LAMMPS' own positions. Hertz's tangential force
+// is proportional to s = sqrt(delta R_eff), whose relative round-off is that of the overlap
+// delta = R_i + R_j - r, ulps of r over delta (some 1e-14 at delta ~ 1e-2); Hooke's tangential
+// force does not depend on delta.
+struct Hooke {
+  static constexpr ContactLaw law = ContactLaw::hooke_history;
+  static constexpr const char* pair_style = "gran/hooke/history";
+  static constexpr double remapped_torque = 1e-14;
+};
+struct Hertz {
+  static constexpr ContactLaw law = ContactLaw::hertz_history;
+  static constexpr const char* pair_style = "gran/hertz/history";
+  static constexpr double remapped_torque = 1e-13;
+};
+
+SimulationSpec spec_of(ContactLaw law) {
+  SimulationSpec spec = paper_spec();
+  spec.contact_law = law;
+  return spec;
+}
+
+void replace_all(std::string& text, const std::string& key, const std::string& value) {
+  for (std::size_t at; (at = text.find(key)) != std::string::npos;)
+    text.replace(at, key.size(), value);
+}
+
+// The packing, the LAMMPS run on it, and flowarrest's runs on the same file, done once for each
+// model.
+template <class Model>
+class ContactParity : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { lammps::prepare_suite(prepare, setup_error_, {&dir_}); }
 
@@ -177,9 +207,8 @@ class HookeHistoryParity : public ::testing::Test {
     write_lammps_data(data, packing.box, packing.particles, "flowarrest tilted dense packing");
 
     std::string script = lammps_script;
-    for (std::size_t at; (at = script.find("{steps}")) != std::string::npos;) {
-      script.replace(at, 7, std::to_string(steps));
-    }
+    replace_all(script, "{steps}", std::to_string(steps));
+    replace_all(script, "{pair_style}", Model::pair_style);
     const lammps::LmpRun run = lammps::run_lmp(lmp, dir_->path(), script);
     if (run.exit_code != 0) {
       setup_error_ =
@@ -192,7 +221,7 @@ class HookeHistoryParity : public ::testing::Test {
     values_ = lammps::read_keyed_values(*dir_ / "values.txt");
 
     const DataFileState file = read_lammps_data(data);
-    sim_ = std::make_unique<Simulation>(State{file.box, file.particles, 0}, paper_spec());
+    sim_ = std::make_unique<Simulation>(State{file.box, file.particles, 0}, spec_of(Model::law));
     sim_->setup();
     const State& s = sim_->state();
     start_force_ = s.particles.force;
@@ -216,7 +245,7 @@ class HookeHistoryParity : public ::testing::Test {
       remapped.particles.position[i] = x[a];
       remapped.particles.image[i] = image[a].cast<int>();
     }
-    Simulation at_lammps_positions(std::move(remapped), paper_spec());
+    Simulation at_lammps_positions(std::move(remapped), spec_of(Model::law));
     at_lammps_positions.setup();
     const Particles& q = at_lammps_positions.state().particles;
     remapped_force_ = by_dump_order(q, q.force, start_);
@@ -247,24 +276,36 @@ class HookeHistoryParity : public ::testing::Test {
   static inline std::array<double, 6> remapped_pressure_{};
 };
 
-TEST_F(HookeHistoryParity, StepZeroForcesTorquesAndPressure) {
-  const Particles& p = sim_->state().particles;
-  ASSERT_EQ(start_.rows.size(), p.size());
+class ModelNames {
+ public:
+  template <class T>
+  static std::string GetName(int) {
+    return std::string(std::is_same_v<T, Hooke> ? "HookeHistory" : "HertzHistory");
+  }
+};
+using Models = ::testing::Types<Hooke, Hertz>;
+TYPED_TEST_SUITE(ContactParity, Models, ModelNames);
+
+TYPED_TEST(ContactParity, StepZeroForcesTorquesAndPressure) {
+  const Particles& p = TestFixture::sim_->state().particles;
+  ASSERT_EQ(TestFixture::start_.rows.size(), p.size());
   const lammps::Difference force =
-      lammps::compare(by_dump_order(p, start_force_, start_), start_.vectors("fx", "fy", "fz"));
+      lammps::compare(by_dump_order(p, TestFixture::start_force_, TestFixture::start_),
+                      TestFixture::start_.vectors("fx", "fy", "fz"));
   const lammps::Difference torque =
-      lammps::compare(by_dump_order(p, start_torque_, start_), start_.vectors("tqx", "tqy", "tqz"));
-  const lammps::TensorDifference pressure =
-      lammps::compare_tensor(start_pressure_, pressure_from(values_, "pressure0"));
-  const double lammps_contacts = values_.at("contacts0").at(0) / 2.0;
+      lammps::compare(by_dump_order(p, TestFixture::start_torque_, TestFixture::start_),
+                      TestFixture::start_.vectors("tqx", "tqy", "tqz"));
+  const lammps::TensorDifference pressure = lammps::compare_tensor(
+      TestFixture::start_pressure_, pressure_from(TestFixture::values_, "pressure0"));
+  const double lammps_contacts = TestFixture::values_.at("contacts0").at(0) / 2.0;
   // Masses (LAMMPS: 4 pi / 3 r^3 density from the data file's diameter and density).
   double mass_diff = 0.0;
   {
     std::vector<Vec3> per_particle(p.size());
     for (std::size_t i = 0; i < p.size(); ++i) per_particle[i] = Vec3(p.mass[i], p.radius[i], 0);
-    const auto ours = by_dump_order(p, per_particle, start_);
-    const auto m = start_.values("mass");
-    const auto r = start_.values("radius");
+    const auto ours = by_dump_order(p, per_particle, TestFixture::start_);
+    const auto m = TestFixture::start_.values("mass");
+    const auto r = TestFixture::start_.values("radius");
     for (std::size_t a = 0; a < ours.size(); ++a) {
       mass_diff = std::max(
           {mass_diff, std::abs(ours[a].x() - m[a]) / m[a], std::abs(ours[a].y() - r[a]) / r[a]});
@@ -275,7 +316,7 @@ TEST_F(HookeHistoryParity, StepZeroForcesTorquesAndPressure) {
   report(describe("step 0 torque", torque));
   report(describe("step 0 virial pressure", pressure));
   report(fmt::format("step 0 contacts: flowarrest {}, LAMMPS {}; {} at the Coulomb limit",
-                     start_contacts_, lammps_contacts, start_sliding_));
+                     TestFixture::start_contacts_, lammps_contacts, TestFixture::start_sliding_));
 
   EXPECT_EQ(mass_diff, 0.0);
   EXPECT_GT(force.max_abs_value, 0.0);
@@ -284,52 +325,54 @@ TEST_F(HookeHistoryParity, StepZeroForcesTorquesAndPressure) {
   EXPECT_LT(torque.relative(), 1e-12);
   EXPECT_LT(pressure.relative(), 1e-12);
   EXPECT_GT(pressure.max_abs_value, 0.0);
-  EXPECT_EQ(static_cast<double>(start_contacts_), lammps_contacts);
+  EXPECT_EQ(static_cast<double>(TestFixture::start_contacts_), lammps_contacts);
 }
 
 // The remaining force differences come from the ghost images: LAMMPS builds an image's position
 // as x_j + H n (from fractional coordinates at a neighbour-list build), flowarrest subtracts H n
 // from x_i - x_j, so a separation can differ by an ulp or two of the largest coordinate, which
 // kn turns into a force. Bound: 8 ulps of the cell's diagonal, times kn.
-TEST_F(HookeHistoryParity, StepZeroAtLammpsRemappedPositions) {
+TYPED_TEST(ContactParity, StepZeroAtLammpsRemappedPositions) {
   const lammps::Difference force =
-      lammps::compare(remapped_force_, start_.vectors("fx", "fy", "fz"));
-  const lammps::Difference torque =
-      lammps::compare(remapped_torque_, start_.vectors("tqx", "tqy", "tqz"));
-  const lammps::TensorDifference pressure =
-      lammps::compare_tensor(remapped_pressure_, pressure_from(values_, "pressure0"));
-  const Box& box = sim_->state().box;
+      lammps::compare(TestFixture::remapped_force_, TestFixture::start_.vectors("fx", "fy", "fz"));
+  const lammps::Difference torque = lammps::compare(
+      TestFixture::remapped_torque_, TestFixture::start_.vectors("tqx", "tqy", "tqz"));
+  const lammps::TensorDifference pressure = lammps::compare_tensor(
+      TestFixture::remapped_pressure_, pressure_from(TestFixture::values_, "pressure0"));
+  const Box& box = TestFixture::sim_->state().box;
   const double rounding_bound = 8.0 * std::numeric_limits<double>::epsilon() *
-                                paper_spec().contact.kn * (box.h() * Vec3::Ones()).norm();
+                                spec_of(TypeParam::law).contact.kn *
+                                (box.h() * Vec3::Ones()).norm();
   report(describe("step 0 force at LAMMPS' positions", force));
   report(describe("step 0 torque at LAMMPS' positions", torque));
   report(describe("step 0 virial pressure at LAMMPS' positions", pressure));
   report(fmt::format("step 0 force rounding bound (8 ulps of the cell diagonal times kn): {:.3e}",
                      rounding_bound));
   EXPECT_LT(force.max_abs_diff, rounding_bound);
-  EXPECT_LT(torque.relative(), 1e-14);
+  EXPECT_LT(torque.relative(), TypeParam::remapped_torque);
   EXPECT_LT(pressure.relative(), 1e-14);
 }
 
-TEST_F(HookeHistoryParity, After2000StepsPositionsVelocitiesAndPressure) {
-  const State& s = sim_->state();
+TYPED_TEST(ContactParity, After2000StepsPositionsVelocitiesAndPressure) {
+  const State& s = TestFixture::sim_->state();
   const Particles& p = s.particles;
-  ASSERT_EQ(end_.rows.size(), p.size());
+  ASSERT_EQ(TestFixture::end_.rows.size(), p.size());
   std::vector<Vec3> unwrapped(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {
     unwrapped[i] = p.position[i] + s.box.image_shift(p.image[i]);
   }
-  const lammps::Difference position =
-      lammps::compare(by_dump_order(p, unwrapped, end_), end_.vectors("xu", "yu", "zu"));
-  const lammps::Difference velocity =
-      lammps::compare(by_dump_order(p, p.velocity, end_), end_.vectors("vx", "vy", "vz"));
+  const lammps::Difference position = lammps::compare(
+      by_dump_order(p, unwrapped, TestFixture::end_), TestFixture::end_.vectors("xu", "yu", "zu"));
+  const lammps::Difference velocity = lammps::compare(
+      by_dump_order(p, p.velocity, TestFixture::end_), TestFixture::end_.vectors("vx", "vy", "vz"));
   const lammps::Difference omega =
-      lammps::compare(by_dump_order(p, p.omega, end_), end_.vectors("omegax", "omegay", "omegaz"));
-  const lammps::Difference force =
-      lammps::compare(by_dump_order(p, p.force, end_), end_.vectors("fx", "fy", "fz"));
-  const lammps::TensorDifference pressure =
-      lammps::compare_tensor(lammps_order(sim_->contact_sums().virial / s.box.volume()),
-                             pressure_from(values_, "pressure1"));
+      lammps::compare(by_dump_order(p, p.omega, TestFixture::end_),
+                      TestFixture::end_.vectors("omegax", "omegay", "omegaz"));
+  const lammps::Difference force = lammps::compare(by_dump_order(p, p.force, TestFixture::end_),
+                                                   TestFixture::end_.vectors("fx", "fy", "fz"));
+  const lammps::TensorDifference pressure = lammps::compare_tensor(
+      lammps_order(TestFixture::sim_->contact_sums().virial / s.box.volume()),
+      pressure_from(TestFixture::values_, "pressure1"));
   report(
       fmt::format("after {} steps unwrapped position: max |diff| {:.3e} (x {:.3e}, y {:.3e}, "
                   "z {:.3e})",
@@ -342,16 +385,17 @@ TEST_F(HookeHistoryParity, After2000StepsPositionsVelocitiesAndPressure) {
   report(
       fmt::format("after {} steps contacts: flowarrest {}, LAMMPS {}; about {} at the Coulomb "
                   "limit",
-                  steps, sim_->contact_sums().contacts, values_.at("contacts1").at(0) / 2.0,
-                  contacts_at_coulomb_limit(*sim_)));
+                  steps, TestFixture::sim_->contact_sums().contacts,
+                  TestFixture::values_.at("contacts1").at(0) / 2.0,
+                  contacts_at_coulomb_limit(*TestFixture::sim_)));
 
   EXPECT_LT(position.max_abs_diff, 1e-8);
   EXPECT_LT(velocity.relative(), 1e-8);
   EXPECT_LT(omega.relative(), 1e-8);
   EXPECT_LT(force.relative(), 1e-8);
   EXPECT_LT(pressure.relative(), 1e-10);
-  EXPECT_EQ(static_cast<double>(sim_->contact_sums().contacts),
-            values_.at("contacts1").at(0) / 2.0);
+  EXPECT_EQ(static_cast<double>(TestFixture::sim_->contact_sums().contacts),
+            TestFixture::values_.at("contacts1").at(0) / 2.0);
 }
 
 }  // namespace
