@@ -35,6 +35,10 @@ target_compile_definitions(flowarrest_engine PRIVATE FLOWARREST_VERSION="${PROJE
 # there (measured: the force loop is ~10% faster with plain scalar code).
 target_compile_definitions(flowarrest_engine PUBLIC EIGEN_DONT_VECTORIZE)
 # -fno-math-errno: sqrt becomes one instruction (scalar or vector) instead of a call that may set
-# errno (measured: the force loop 17% faster); nothing here reads errno. OpenMP (linked above)
-# also honours `#pragma omp simd` (vectorised reductions in contact/pair_forces.hpp).
-target_compile_options(flowarrest_engine PUBLIC -fno-math-errno)
+# errno (measured: the force loop 17% faster); nothing here reads errno. -fno-trapping-math: the
+# contact law's Coulomb cap divides under a condition, which GCC may evaluate for every lane only
+# if floating-point operations cannot trap; without it the law's loop stays scalar on AVX2, whose
+# vector unit has no masked division (AVX-512 has). Nothing here enables floating-point traps,
+# and no result changes: values are computed the same, only exception flags may differ.
+# OpenMP (linked above) also honours `#pragma omp simd` (vectorised reductions).
+target_compile_options(flowarrest_engine PUBLIC -fno-math-errno -fno-trapping-math)
