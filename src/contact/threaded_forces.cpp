@@ -12,10 +12,8 @@ void ThreadedForces::prepare(const CandidatePairs& candidates, std::size_t parti
     throw SimulationError("threaded contact forces: " + std::to_string(slots) +
                           " listed pairs exceed the 32-bit slot index");
   }
-  if (force_.size() != slots) {
-    force_.assign(slots, Vec3::Zero());
-    torque_[0].assign(slots, Vec3::Zero());
-    torque_[1].assign(slots, Vec3::Zero());
+  if (results_.size() != slots) {
+    results_.assign(slots, SlotResult{Vec3::Zero(), {Vec3::Zero(), Vec3::Zero()}});
   }
   if (generation_ == candidates.generation && start_.size() == particles + 1) return;
   // Counting sort of the candidates by sphere, each sphere's in the candidates' order (and, for a
@@ -39,9 +37,9 @@ void ThreadedForces::prepare(const CandidatePairs& candidates, std::size_t parti
 void ThreadedForces::store(const detail::ContactBatch& b, std::vector<Vec3>& springs) {
   for (std::size_t k = 0; k < b.size; ++k) {
     const std::uint32_t s = b.slot[k];
-    force_[s] = Vec3(b.fx[k], b.fy[k], b.fz[k]);
-    torque_[0][s] = Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
-    torque_[1][s] = Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
+    results_[s] =
+        SlotResult{Vec3(b.fx[k], b.fy[k], b.fz[k]),
+                   {Vec3(b.tix[k], b.tiy[k], b.tiz[k]), Vec3(b.tjx[k], b.tjy[k], b.tjz[k])}};
     springs[s] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
   }
 }
@@ -49,7 +47,7 @@ void ThreadedForces::store(const detail::ContactBatch& b, std::vector<Vec3>& spr
 void ThreadedForces::clear_apart(const detail::ContactBatch& b) {
   for (std::size_t a = 0; a < b.apart_size; ++a) {
     const std::uint32_t s = b.apart[a];
-    force_[s].setZero(), torque_[0][s].setZero(), torque_[1][s].setZero();
+    results_[s] = SlotResult{Vec3::Zero(), {Vec3::Zero(), Vec3::Zero()}};
   }
 }
 
@@ -61,8 +59,9 @@ void ThreadedForces::gather(Particles& p) const {
     for (std::uint32_t e = start_[i]; e < start_[i + 1]; ++e) {
       const std::uint32_t s = entries_[e] >> 1, partner = entries_[e] & 1;
       // Subtracting and adding the negation are the same IEEE operation.
-      f += (partner ? -1.0 : 1.0) * force_[s];
-      t += torque_[partner][s];
+      const SlotResult& r = results_[s];
+      f += (partner ? -1.0 : 1.0) * r.force;
+      t += r.torque[partner];
     }
     p.force[i] = f;
     p.torque[i] = t;

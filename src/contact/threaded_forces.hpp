@@ -39,8 +39,13 @@ class ThreadedForces {
 
  private:
   int threads_;
-  std::vector<Vec3> force_;             // on the pair's owner (the partner gets its negative)
-  std::vector<Vec3> torque_[2];         // [0]: on the owner, [1]: on the partner
+  // One record per slot, so that a sphere's sum loads one place per pair (the loads are scattered
+  // over the slots; three arrays cost three cache misses per pair).
+  struct SlotResult {
+    Vec3 force;      // on the pair's owner (the partner gets its negative)
+    Vec3 torque[2];  // [0]: on the owner, [1]: on the partner
+  };
+  std::vector<SlotResult> results_;
   std::vector<std::uint32_t> start_;    // sphere i's entries: entries_[start_[i], start_[i + 1])
   std::vector<std::uint32_t> entries_;  // 2 slot + (1 if the sphere is the pair's partner)
   std::uint64_t generation_ = 0;        // of the candidates that entries_ indexes

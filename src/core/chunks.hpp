@@ -13,7 +13,7 @@
 
 namespace flowarrest {
 
-inline constexpr std::size_t chunk_size = 4096;
+inline constexpr std::size_t chunk_size = 1024;
 
 inline std::size_t chunk_count(std::size_t n) {
   return (n + chunk_size - 1) / chunk_size;

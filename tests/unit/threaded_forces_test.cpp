@@ -89,7 +89,8 @@ TEST(ThreadedForces, AnyThreadCountGivesTheOneThreadForcesBitwise) {
 // memory sorts and new candidates all happen) is the same on 1, 2 and 3 threads.
 TEST(ThreadedForces, AStressControlledRunIsTheSameOnAnyNumberOfThreads) {
   test::Random random(7);
-  const State start = random_packing(3 * chunk_size / 2 + 7, random);
+  const State start = random_packing(6007, random);
+  ASSERT_GT(chunk_count(start.particles.size()), 2u) << "the test needs several chunks";
   auto run = [&](int threads) {
     SimulationSpec spec;
     spec.threads = threads;
