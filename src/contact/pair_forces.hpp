@@ -48,6 +48,13 @@ struct BatchSums {
   double elastic_energy = 0;
 };
 
+inline void add(BatchSums& total, const BatchSums& s) {
+  total.w00 += s.w00, total.w01 += s.w01, total.w02 += s.w02;
+  total.w10 += s.w10, total.w11 += s.w11, total.w12 += s.w12;
+  total.w20 += s.w20, total.w21 += s.w21, total.w22 += s.w22;
+  total.elastic_energy += s.elastic_energy;
+}
+
 // Stage 2: gather (contact/gather_inputs.hpp) and evaluate. UpdateHistory is a template parameter
 // so that the vectorised loop has a single body. A non-null `affine` is the cell's velocity
 // gradient L: the contact's relative velocity then gets the affine flow L r_ij on top of the
@@ -83,15 +90,8 @@ void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
     w20 += b.rz[k] * b.fx[k], w21 += b.rz[k] * b.fy[k], w22 += b.rz[k] * b.fz[k];
     energy += b.energy[k];
   }
-  sums.w00 += w00, sums.w01 += w01, sums.w02 += w02;
-  sums.w10 += w10, sums.w11 += w11, sums.w12 += w12;
-  sums.w20 += w20, sums.w21 += w21, sums.w22 += w22;
-  sums.elastic_energy += energy;
+  add(sums, BatchSums{w00, w01, w02, w10, w11, w12, w20, w21, w22, energy});
 }
-
-}  // namespace detail
-
-namespace detail {
 
 // The listed pairs are taken in blocks of this many slots: the unit of work of a thread, and the
 // unit whose virial and energy are summed on their own before the blocks' sums are added in block
@@ -133,13 +133,6 @@ BatchSums block_forces(const Model& model, const Particles& p, const CandidatePa
     contacts += batch.size;
   }
   return sums;
-}
-
-inline void add(BatchSums& total, const BatchSums& s) {
-  total.w00 += s.w00, total.w01 += s.w01, total.w02 += s.w02;
-  total.w10 += s.w10, total.w11 += s.w11, total.w12 += s.w12;
-  total.w20 += s.w20, total.w21 += s.w21, total.w22 += s.w22;
-  total.elastic_energy += s.elastic_energy;
 }
 
 // One thread: each batch's results added to the spheres at once.
