@@ -1,15 +1,15 @@
 #!/usr/bin/python3
 """The paper's ensemble numbers next to flowarrest's (docs/reproduction.md).
 
-Reads the stats.json of the Fig. 6 ensembles (examples/reproduction/run.sh keeps them in
-docs/figures/reproduction/<ensemble>/) and prints a markdown table: one row per number of the
+Reads the stats.json of the Fig. 6 ensembles (examples/reproduction/run.sh writes them in
+studies/reproduction/<ensemble>/) and prints a markdown table: one row per number of the
 paper (Srivastava, Lechman, Grest, Silbert, Granular Matter; N = 1e4, standard deviations over
 500+ states) with flowarrest's mean, standard deviation and standard error over the arrested runs,
 and whether the means agree within twice their combined standard error (the paper's standard error
 taken as its standard deviation over sqrt(500)). The standard deviation is also shown scaled to
 N = 1e4 (times sqrt(N / 1e4)), as fluctuations of a bulk mean fall as 1/sqrt(N).
 
-Usage: /usr/bin/python3 python/reproduction_report.py [DIR]  (default docs/figures/reproduction)
+Usage: /usr/bin/python3 python/reproduction_report.py [DIR]  (default studies/reproduction)
 """
 
 import json
@@ -48,7 +48,7 @@ def groups(directory):
 
 
 def main():
-    directory = sys.argv[1] if len(sys.argv) > 1 else "docs/figures/reproduction"
+    directory = sys.argv[1] if len(sys.argv) > 1 else "studies/reproduction"
     rows = [
         "| ensemble | quantity | paper (N = 1e4) | flowarrest mean | sd | se | runs | sd scaled to "
         "N = 1e4 | agree (2 combined se) |",

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The paper's Fig. 6 arrest ensembles at N = 1000 (docs/reproduction.md), with the paper's set-up
-# and with the engine's defaults, as resumable ensembles, then their statistics and figures; the
-# small results (ensemble.csv, stats.json, stats.md, PNG) are copied into docs/figures/reproduction/.
+# and with the engine's defaults, as resumable ensembles, then their statistics and figures
+# (ensemble.csv, stats.json, stats.md and the PNGs, beside the runs in RUNS_DIR/<ensemble>/).
 # Usage: examples/reproduction/run.sh [-j K] [--limit N] [RUNS_DIR] (--limit: the first N runs of
 # each sweep this time)   (default RUNS_DIR: studies/reproduction, kept in the
 # repository without the runs' bulky files, see .gitignore, so that a fresh clone goes on)
@@ -12,14 +12,10 @@ jobs=()
 while [ "${1:-}" = "-j" ] || [ "${1:-}" = "--limit" ]; do jobs+=("$1" "$2"); shift 2; done
 out=${1:-$repo/studies/reproduction}
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
-keep=$repo/docs/figures/reproduction
 for setup in paper defaults; do
   for mu in 1 0.001; do
     name=fig6_${setup}_mu$mu
     "$fa" ensemble "$here/$name.toml" --out "$out/$name" "${jobs[@]}"
     "$fa" stats "$out/$name" > /dev/null
-    mkdir -p "$keep/$name"
-    cp "$out/$name"/{ensemble.csv,stats.json,stats.md,stats.csv} "$keep/$name/"
-    cp "$out/$name"/*.png "$keep/$name/" 2>/dev/null || true
   done
 done
