@@ -19,13 +19,10 @@ namespace flowarrest {
 struct HertzHistory : SpringDashpotParameters {
   [[gnu::always_inline]] ContactForce evaluate(const ContactGeometry& g, Vec3& xi,
                                                bool update_history, double dt) const {
-    struct Scale {
-      double s, energy_normal;
-    };
     return detail::spring_dashpot(
         *this, g, xi, update_history, dt, [](double overlap, double radius_i, double radius_j) {
           const double s = std::sqrt(overlap * radius_i * radius_j / (radius_i + radius_j));
-          return Scale{s, 0.8 * s};
+          return detail::LawScale{s, 0.8 * s};
         });
   }
 };

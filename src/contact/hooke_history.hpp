@@ -14,11 +14,8 @@ struct HookeHistory : SpringDashpotParameters {
   // evaluation at step 0 works so).
   [[gnu::always_inline]] ContactForce evaluate(const ContactGeometry& g, Vec3& xi,
                                                bool update_history, double dt) const {
-    struct Scale {
-      double s, energy_normal;
-    };
     return detail::spring_dashpot(*this, g, xi, update_history, dt, [](double, double, double) {
-      return Scale{1.0, 1.0};
+      return detail::LawScale{1.0, 1.0};
     });
   }
 };

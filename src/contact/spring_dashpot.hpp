@@ -33,6 +33,12 @@ struct SpringDashpotParameters {
 
 namespace detail {
 
+// What a model's `scale_of(overlap, R_i, R_j)` returns to the law.
+struct LawScale {
+  double s;              // the factor of every stiffness and damping
+  double energy_normal;  // the normal spring's energy over kn delta^2 / 2
+};
+
 // The law for a touching pair. Written without branches (the Coulomb cap and limit_damping are
 // selects) so that a loop over contacts vectorises (contact/pair_forces.hpp). `Scale` computes s
 // from the overlap and the radii; for s = 1 every product with it is exact, so that the Hookean
