@@ -1,0 +1,227 @@
+#!/usr/bin/python3
+"""LAMMPS' arrest runs beside flowarrest's (examples/reproduction/lammps/run.sh, docs/reproduction.md).
+
+`run DIR ...`: reads DIR/series.txt (one line per output interval, written by in.arrest: step,
+the cell lx ly lz xy xz yz, the virial pressure tensor, compute fabric's contact and normal-force
+tensors, the contact count, the interval's mean gamma_dot) and DIR/start.data, and writes
+DIR/summary.json: the outcome, the paper's t_c (end of the first interval with mean gamma_dot
+below the threshold that stays below for the hold, as flowarrest's arrest.criterion =
+"gamma_dot"), and phi, z, mu, a_c, a_n at t_c (or at the end of a run that did not arrest).
+LAMMPS counts steps from the start state, which flowarrest wrote after its first step: LAMMPS'
+time is (step + 1) dt on flowarrest's clock.
+
+`table OUT --flowarrest DIR`: collects OUT/mu_s=*/seed=*/summary.json into OUT/lammps.csv and
+writes OUT/table.md: each seed's outcome, t_c and values at arrest from LAMMPS next to
+flowarrest's run of the same seed and set-up (DIR/fig6_paper_mu<mu_s>/ensemble.csv), and the
+means over the seeds that both have.
+"""
+
+import argparse
+import csv
+import glob
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+
+def write_atomically(path, text):
+    tmp = f"{path}.tmp.{os.getpid()}"
+    with open(tmp, "w") as out:
+        out.write(text)
+        out.flush()
+        os.fsync(out.fileno())
+    os.replace(tmp, path)
+
+
+def solid_volume(data_path):
+    """Sum of pi/6 d^3 over the Atoms section (atom_style sphere: id type diameter density x y z)."""
+    total, in_atoms = 0.0, False
+    with open(data_path) as f:
+        for line in f:
+            words = line.split()
+            if not words:
+                continue
+            if words[0] == "Atoms":
+                in_atoms = True
+                continue
+            if in_atoms:
+                if not words[0].lstrip("-").isdigit():
+                    break
+                total += math.pi / 6.0 * float(words[2]) ** 3
+    if total == 0.0:
+        sys.exit(f"lammps_arrest.py: no atoms in {data_path}")
+    return total
+
+
+def symmetric(v):
+    """LAMMPS order xx yy zz xy xz yz -> 3x3."""
+    return np.array([[v[0], v[3], v[4]], [v[3], v[1], v[5]], [v[4], v[5], v[2]]])
+
+
+def invariant(a, s):
+    """flowarrest's scalar of an anisotropy tensor: sign(A:s) sqrt(A:A / 2)."""
+    return math.copysign(math.sqrt(np.tensordot(a, a) / 2.0), np.tensordot(a, s))
+
+
+def read_series(path):
+    rows = []
+    with open(path) as f:
+        for number, line in enumerate(f, 1):
+            if line.startswith("#"):
+                continue
+            values = [float(w) for w in line.split()]
+            if len(values) != 27:
+                sys.exit(f"lammps_arrest.py: {path}:{number}: {len(values)} values, expected 27")
+            if values[0] > 0:  # the line of the set-up (step 0) closes no interval
+                rows.append(values)
+    if not rows:
+        sys.exit(f"lammps_arrest.py: {path} is empty")
+    return rows
+
+
+def first_confirmed_crossing(rates, threshold, hold_blocks):
+    """Index of the interval that gives t_c, or None: below the threshold with the next hold_blocks too."""
+    run = 0
+    for k, rate in enumerate(rates):
+        run = run + 1 if rate < threshold else 0
+        if run > hold_blocks:
+            return k - hold_blocks
+    return None
+
+
+def analyse_run(args):
+    rows = read_series(os.path.join(args.dir, "series.txt"))
+    volume_solid = solid_volume(os.path.join(args.dir, "start.data"))
+    with open(os.path.join(args.dir, "start.data")) as f:
+        n = next(int(line.split()[0]) for line in f if line.strip().endswith("atoms"))
+    hold_blocks = round(args.hold / args.interval)
+    k = first_confirmed_crossing([r[26] for r in rows], args.threshold, hold_blocks)
+    at = rows[k] if k is not None else rows[-1]
+    time = lambda row: (row[0] + 1) * args.dt
+    lx, ly, lz = at[1], at[2], at[3]
+    pressure = symmetric(at[7:13])
+    p = np.trace(pressure) / 3.0
+    s = pressure - p * np.eye(3)
+    tau = math.sqrt(np.tensordot(s, s) / 2.0)
+    summary = {
+        "engine": "lammps",
+        "seed": args.seed,
+        "n": n,
+        "mu_s": args.mu_s,
+        "tau_ratio": args.tau_ratio,
+        "outcome": "arrested" if k is not None else "not arrested by t_max",
+        "t_c": time(at) if k is not None else None,
+        "t_end": time(rows[-1]),
+        "t_max": args.t_max,
+        "values_at": "arrest" if k is not None else "end",
+        "phi": volume_solid / (lx * ly * lz),
+        "z": at[25] / n,
+        "mu": tau / p,
+        "a_c": invariant(symmetric(at[13:19]), s),
+        "a_n": invariant(symmetric(at[19:25]), s),
+        "wall_seconds": args.wall_seconds,
+        "ns_per_particle_step": 1e9 * args.wall_seconds / (n * rows[-1][0]) if rows[-1][0] else None,
+    }
+    write_atomically(os.path.join(args.dir, "summary.json"), json.dumps(summary, indent=2) + "\n")
+    print(f"  {summary['outcome']}, t_c {summary['t_c']}, phi {summary['phi']:.4f}, "
+          f"z {summary['z']:.3f}, a_c {summary['a_c']:.3f}, a_n {summary['a_n']:.3f}")
+
+
+def flowarrest_rows(directory, mu_s):
+    path = os.path.join(directory, f"fig6_paper_mu{mu_s:g}", "ensemble.csv")
+    if not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return {int(r["seed"]): r for r in csv.DictReader(f) if r["status"] == "finished"}
+
+
+def number(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return None
+
+
+def show(x, digits=4):
+    return "-" if x is None else f"{x:.{digits}g}"
+
+
+def mean_std(values):
+    values = [v for v in values if v is not None]
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return show(values[0])
+    return f"{np.mean(values):.4g} ± {np.std(values, ddof=1):.2g}"
+
+
+def table(args):
+    summaries = []
+    for path in sorted(glob.glob(os.path.join(args.out, "mu_s=*", "seed=*", "summary.json"))):
+        with open(path) as f:
+            summaries.append(json.load(f))
+    if not summaries:
+        sys.exit(f"lammps_arrest.py: no summary.json under {args.out}")
+    fields = ["engine", "seed", "n", "mu_s", "tau_ratio", "outcome", "t_c", "t_end", "t_max",
+              "values_at", "phi", "z", "mu", "a_c", "a_n", "wall_seconds", "ns_per_particle_step"]
+    lines = [",".join(fields)]
+    for s in summaries:
+        lines.append(",".join("" if s[k] is None else str(s[k]) for k in fields))
+    write_atomically(os.path.join(args.out, "lammps.csv"), "\n".join(lines) + "\n")
+
+    md = ["| mu_s | tau_a/p_a | seed | engine | outcome | t_c | phi | z | a_c | a_n |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    means = []
+    for mu_s in sorted({s["mu_s"] for s in summaries}, reverse=True):
+        ours = flowarrest_rows(args.flowarrest, mu_s)
+        group = [s for s in summaries if s["mu_s"] == mu_s]
+        both = {"lammps": [], "flowarrest": []}
+        for s in sorted(group, key=lambda s: s["seed"]):
+            md.append(f"| {mu_s:g} | {s['tau_ratio']:g} | {s['seed']} | LAMMPS | {s['outcome']} | "
+                      f"{show(s['t_c'], 5)} | {show(s['phi'])} | {show(s['z'])} | "
+                      f"{show(s['a_c'], 3)} | {show(s['a_n'], 3)} |")
+            r = ours.get(s["seed"])
+            if r is None:
+                md.append(f"| {mu_s:g} | {s['tau_ratio']:g} | {s['seed']} | flowarrest | "
+                          "not run | - | - | - | - | - |")
+                continue
+            md.append(f"| {mu_s:g} | {s['tau_ratio']:g} | {s['seed']} | flowarrest | {r['outcome']} | "
+                      f"{show(number(r['t_c']), 5)} | {show(number(r['phi']))} | "
+                      f"{show(number(r['z']))} | {show(number(r['a_c']), 3)} | "
+                      f"{show(number(r['a_n']), 3)} |")
+            if s["outcome"] == "arrested" and r["outcome"] == "arrested":
+                both["lammps"].append([s["t_c"], s["phi"], s["z"], s["a_c"], s["a_n"]])
+                both["flowarrest"].append([number(r[k]) for k in ("t_c", "phi", "z", "a_c", "a_n")])
+        for engine, rows in both.items():
+            if rows:
+                columns = list(zip(*rows))
+                means.append(f"| {mu_s:g} | {engine} | {len(rows)} | "
+                             + " | ".join(mean_std(list(c)) for c in columns) + " |")
+    md += ["", "Means ± standard deviations over the seeds that arrested with both engines:", "",
+           "| mu_s | engine | runs | t_c | phi | z | a_c | a_n |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- |"] + means
+    write_atomically(os.path.join(args.out, "table.md"), "\n".join(md) + "\n")
+    print("\n".join(md))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="summarise one LAMMPS run directory")
+    run.add_argument("dir")
+    for name, kind in [("--mu-s", float), ("--tau-ratio", float), ("--seed", int),
+                       ("--interval", float), ("--hold", float), ("--threshold", float),
+                       ("--dt", float), ("--t-max", float), ("--wall-seconds", float)]:
+        run.add_argument(name, type=kind, required=True)
+    tab = sub.add_parser("table", help="LAMMPS' runs beside flowarrest's")
+    tab.add_argument("out")
+    tab.add_argument("--flowarrest", required=True, help="flowarrest's studies/reproduction")
+    args = parser.parse_args()
+    analyse_run(args) if args.command == "run" else table(args)
+
+
+if __name__ == "__main__":
+    main()

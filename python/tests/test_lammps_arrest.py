@@ -1,0 +1,106 @@
+"""Tests of python/lammps_arrest.py on synthetic LAMMPS series.
+
+Run from the repository root: /usr/bin/python3 -m unittest discover -s python/tests -v
+The series are written here line by line in in.arrest's format (step, the cell, the virial
+pressure, compute fabric's two tensors, the contact count, the interval's mean gamma_dot), with
+an arrest placed at a known interval and tensors whose invariants are known in closed form.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+PYTHON_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, PYTHON_DIR)
+import lammps_arrest  # noqa: E402
+
+SCRIPT = os.path.join(PYTHON_DIR, "lammps_arrest.py")
+DATA = """LAMMPS data file for the test
+
+2 atoms
+1 atom types
+
+0 10 xlo xhi
+0 10 ylo yhi
+0 10 zlo zhi
+0 0 0 xy xz yz
+
+Atoms # sphere
+
+1 1 1.0 1.909859317102744 1 1 1 0 0 0
+2 1 2.0 1.909859317102744 5 5 5 0 0 0
+
+Velocities
+
+1 0 0 0 0 0 0
+2 0 0 0 0 0 0
+"""
+
+
+def line(step, rate, shear=0.5e-4, contacts=3.0):
+    # Pressure 1e-4 with a shear stress in xy; A^c = diag(0.3, -0.3, 0) + xy 0.4; A^n = its half.
+    cell = [10, 10, 10, 0, 0, 0]
+    pressure = [1e-4, 1e-4, 1e-4, shear, 0, 0]
+    contact = [0.3, -0.3, 0, 0.4, 0, 0]
+    normal = [x / 2 for x in contact]
+    values = [step] + cell + pressure + contact + normal + [contacts, rate]
+    return " ".join(f"{v:.17g}" for v in values)
+
+
+class CrossingTest(unittest.TestCase):
+    def test_the_first_crossing_that_holds(self):
+        rates = [1e-5, 5e-10, 2e-9, 1e-10, 1e-10, 1e-10, 1e-10, 3e-9]
+        # interval 1 is rejected by interval 2; interval 3 holds for the next 3 (hold_blocks = 3)
+        self.assertEqual(lammps_arrest.first_confirmed_crossing(rates, 1e-9, 3), 3)
+        self.assertIsNone(lammps_arrest.first_confirmed_crossing(rates, 1e-9, 4))
+        self.assertEqual(lammps_arrest.first_confirmed_crossing([1e-10], 1e-9, 0), 0)
+
+    def test_the_invariant_takes_the_sign_of_the_projection_on_the_stress(self):
+        a = lammps_arrest.symmetric([0.3, -0.3, 0, 0.4, 0, 0])
+        s = lammps_arrest.symmetric([0, 0, 0, 1, 0, 0])
+        magnitude = math.sqrt((0.09 + 0.09 + 2 * 0.16) / 2)
+        self.assertAlmostEqual(lammps_arrest.invariant(a, s), magnitude, places=14)
+        self.assertAlmostEqual(lammps_arrest.invariant(a, -s), -magnitude, places=14)
+
+
+class RunTest(unittest.TestCase):
+    def run_script(self, rates, hold, t_max):
+        tmp = tempfile.mkdtemp(prefix="lammps-arrest-test-")
+        with open(os.path.join(tmp, "start.data"), "w") as f:
+            f.write(DATA)
+        with open(os.path.join(tmp, "series.txt"), "w") as f:
+            f.write("# Fix print output for fix series\n")
+            f.write(line(0, 0.0) + "\n")  # the set-up's line: no interval, rate 0
+            for k, rate in enumerate(rates, 1):
+                f.write(line(250 * k, rate) + "\n")
+        subprocess.run([sys.executable, SCRIPT, "run", tmp, "--mu-s", "1", "--tau-ratio", "0.5",
+                        "--seed", "7", "--interval", "5", "--hold", str(hold), "--threshold",
+                        "1e-9", "--dt", "0.02", "--t-max", str(t_max), "--wall-seconds", "2"],
+                       check=True, capture_output=True)
+        with open(os.path.join(tmp, "summary.json")) as f:
+            return json.load(f)
+
+    def test_an_arrest_gives_t_c_on_flowarrests_clock_and_the_values_there(self):
+        s = self.run_script([1e-4, 1e-6, 1e-10, 1e-10, 1e-10], hold=10, t_max=25)
+        self.assertEqual(s["outcome"], "arrested")
+        # interval 3 ends at step 750, i.e. (750 + 1) * 0.02 on flowarrest's clock
+        self.assertAlmostEqual(s["t_c"], 751 * 0.02, places=12)
+        self.assertAlmostEqual(s["phi"], math.pi / 6 * (1 + 8) / 1000, places=14)
+        self.assertAlmostEqual(s["z"], 1.5, places=14)  # contact/atom sum 3 over 2 atoms
+        self.assertAlmostEqual(s["mu"], 0.5, places=12)  # tau = 0.5e-4 at p = 1e-4
+        self.assertAlmostEqual(s["a_c"], math.sqrt(0.25), places=12)
+        self.assertAlmostEqual(s["a_n"], math.sqrt(0.25) / 2, places=12)
+
+    def test_a_flow_is_not_arrested_and_no_step_zero_line_counts(self):
+        # The set-up line (rate 0) must not start a crossing; one slow interval is not an arrest.
+        s = self.run_script([1e-4, 1e-10, 1e-4], hold=5, t_max=15)
+        self.assertEqual(s["outcome"], "not arrested by t_max")
+        self.assertIsNone(s["t_c"])
+        self.assertEqual(s["values_at"], "end")
+
+
+if __name__ == "__main__":
+    unittest.main()
