@@ -90,8 +90,9 @@ void StressControlledIntegrator::set_cell_velocity(const Mat3& velocity) {
   if (velocity(1, 0) != 0.0 || velocity(2, 0) != 0.0 || velocity(2, 1) != 0.0) {
     throw InputError("cell velocity", "lower triangle non-zero", "must be upper triangular");
   }
-  cell_velocity_ = velocity;
-  mtk_rate_ = velocity.trace() / (3.0 * static_cast<double>(n_ > 0 ? n_ : 1));
+  state_.cell_velocity = velocity;
+  state_.mtk_rate =
+      velocity.trace() / (3.0 * static_cast<double>(state_.particles > 0 ? state_.particles : 1));
 }
 
 namespace {
@@ -143,55 +144,57 @@ Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
 }
 
 void StressControlledIntegrator::reset_reference(const Box& box) {
-  reference_h_ = box.h();
-  reference_volume_ = box.volume();
+  state_.reference_h = box.h();
+  state_.reference_volume = box.volume();
   update_reference_stress(box.h_inv());
 }
 
 void StressControlledIntegrator::update_reference_stress(const Mat3& h0_inv) {
   // Eq. 8: Sigma = V0 H0^-1 (sigma_a - p_a I) H0^-T.
-  sigma_ = reference_volume_ * h0_inv *
-           (spec_.applied_stress - target_pressure_ * Mat3::Identity()) * h0_inv.transpose();
+  state_.reference_stress = state_.reference_volume * h0_inv *
+                            (spec_.applied_stress - target_pressure_ * Mat3::Identity()) *
+                            h0_inv.transpose();
 }
 
 void StressControlledIntegrator::setup(const Box& box, const Particles& p, const Mat3& virial) {
-  n_ = p.size();
-  if (n_ == 0) throw InputError("particles", "0", "the stress-controlled cell needs particles");
-  fixed_point_ = box.origin() + 0.5 * box.h().diagonal();
-  steps_ = 0;
-  elapsed_time_ = 0.0;
-  velocity_gradient_integral_.setZero();
-  mtk_rate_ = cell_velocity_.trace() / (3.0 * static_cast<double>(n_));
+  state_.particles = p.size();
+  if (state_.particles == 0)
+    throw InputError("particles", "0", "the stress-controlled cell needs particles");
+  state_.fixed_point = box.origin() + 0.5 * box.h().diagonal();
+  state_.steps = 0;
+  state_.elapsed_time = 0.0;
+  state_.velocity_gradient_integral.setZero();
+  state_.mtk_rate = state_.cell_velocity.trace() / (3.0 * static_cast<double>(state_.particles));
   reset_reference(box);
-  kinetic_tensor_ = kinetic_of(p);
-  internal_stress_ = upper_symmetric(virial + kinetic_tensor_) / box.volume();
-  ready_ = true;
+  state_.kinetic_tensor = kinetic_of(p);
+  state_.internal_stress = upper_symmetric(virial + state_.kinetic_tensor) / box.volume();
+  state_.ready = true;
 }
 
 void StressControlledIntegrator::kick_cell(const Box& box, const Mat3& virial,
                                            const Mat3& kinetic) {
   const Mat3& h = box.h();
   const double volume = box.volume();
-  internal_stress_ = upper_symmetric(virial + kinetic) * (1.0 / volume);
-  const Mat3 deviatoric_force = h * sigma_ * h.transpose();  // H Sigma H^T
+  state_.internal_stress = upper_symmetric(virial + kinetic) * (1.0 / volume);
+  const Mat3 deviatoric_force = h * state_.reference_stress * h.transpose();  // H Sigma H^T
   const double w = spec_.cell_mass;
-  const double third_n = 3.0 * static_cast<double>(n_);
+  const double third_n = 3.0 * static_cast<double>(state_.particles);
   // MTK term: tr(K) / (3N) on the diagonal (Eq. 7's (1/3N) sum p^2/m).
   const double mtk_force = kinetic.trace() / third_n;
   const double half = 0.5 * dt_;
   for (int k = 0; k < 3; ++k) {
-    double f = (internal_stress_(k, k) - target_pressure_) * volume / w + mtk_force / w;
+    double f = (state_.internal_stress(k, k) - target_pressure_) * volume / w + mtk_force / w;
     f -= deviatoric_force(k, k) / w;
-    cell_velocity_(k, k) += f * half;
-    cell_velocity_(k, k) *= drag_factor_diagonal_;
+    state_.cell_velocity(k, k) += f * half;
+    state_.cell_velocity(k, k) *= drag_factor_diagonal_;
   }
-  mtk_rate_ = cell_velocity_.trace() / third_n;
+  state_.mtk_rate = state_.cell_velocity.trace() / third_n;
   for (const auto& ab : off_diagonal) {
     const int a = ab[0], b = ab[1];
-    double f = internal_stress_(a, b) * volume / w;
+    double f = state_.internal_stress(a, b) * volume / w;
     f -= deviatoric_force(a, b) / w;
-    cell_velocity_(a, b) += f * half;
-    cell_velocity_(a, b) *= drag_factor_shear_;
+    state_.cell_velocity(a, b) += f * half;
+    state_.cell_velocity(a, b) *= drag_factor_shear_;
   }
 }
 
@@ -199,7 +202,7 @@ Box StressControlledIntegrator::moved_half(const Box& box) const {
   // LAMMPS FixNH::remap with dto = dt/2: the tilts by a quarter of dto on each side of the
   // dilation of the lengths about the fixed point. As in LAMMPS, the tilt updates use the
   // lengths from before the call (its h[0..2] are refreshed only at the end).
-  const Mat3& e = cell_velocity_;
+  const Mat3& e = state_.cell_velocity;
   const Mat3& h = box.h();
   const double dto = 0.5 * dt_;
   const double dto2 = dto / 2.0, dto4 = dto / 4.0, dto8 = dto / 8.0;
@@ -228,8 +231,8 @@ Box StressControlledIntegrator::moved_half(const Box& box) const {
   Vec3 hi;
   for (int k = 0; k < 3; ++k) {
     const double f = std::exp(dto * e(k, k));
-    hi[k] = (lo[k] + h(k, k) - fixed_point_[k]) * f + fixed_point_[k];
-    lo[k] = (lo[k] - fixed_point_[k]) * f + fixed_point_[k];
+    hi[k] = (lo[k] + h(k, k) - state_.fixed_point[k]) * f + state_.fixed_point[k];
+    lo[k] = (lo[k] - state_.fixed_point[k]) * f + state_.fixed_point[k];
   }
   move_tilts();
   Mat3 moved;
@@ -279,22 +282,22 @@ struct VelocityScaling {
 }  // namespace
 
 void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& virial) {
-  if (!ready_) throw SimulationError("stress-controlled integrator: first_half before setup");
-  ++steps_;
+  if (!state_.ready) throw SimulationError("stress-controlled integrator: first_half before setup");
+  ++state_.steps;
   // LAMMPS recomputes the kinetic tensor here; the velocities are those the last second_half()
-  // (or setup(), or the restored state) left, whose tensor kinetic_tensor_ already holds, so the
-  // pass over the spheres is saved (it was a third of the cell's cost per step).
-  if (spec_.reference_reset_interval > 0 && steps_ % spec_.reference_reset_interval == 0) {
+  // (or setup(), or the restored state) left, whose tensor state_.kinetic_tensor already holds, so
+  // the pass over the spheres is saved (it was a third of the cell's cost per step).
+  if (spec_.reference_reset_interval > 0 && state_.steps % spec_.reference_reset_interval == 0) {
     reset_reference(box);
   }
-  kick_cell(box, virial, kinetic_tensor_);
+  kick_cell(box, virial, state_.kinetic_tensor);
 
   // The cell moves by half a step, the spheres drift, the cell moves by the other half (LAMMPS:
   // remap, nve_x, remap), the spheres carried in fractional coordinates by each half.
   const Box middle = moved_half(box);
   const Box end = moved_half(middle);
   const AffineMap to_middle(box, middle), to_end(middle, end);
-  const VelocityScaling scale(cell_velocity_, mtk_rate_, dt_);
+  const VelocityScaling scale(state_.cell_velocity, state_.mtk_rate, dt_);
   // Locals and IntegrationArrays, so that the loop vectorises (particles/particles.hpp).
   const double dt = dt_, half = 0.5 * dt_;
   const IntegrationArrays a(p);
@@ -310,12 +313,12 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
     }
   });
   box = end;
-  velocity_gradient_integral_ += dt_ * cell_velocity_;
-  elapsed_time_ += dt_;
+  state_.velocity_gradient_integral += dt_ * state_.cell_velocity;
+  state_.elapsed_time += dt_;
 }
 
 void StressControlledIntegrator::second_half(const Box& box, Particles& p, const Mat3& virial) {
-  const VelocityScaling scale(cell_velocity_, mtk_rate_, dt_);
+  const VelocityScaling scale(state_.cell_velocity, state_.mtk_rate, dt_);
   const double half = 0.5 * dt_;
   const IntegrationArrays a(p);
   // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities.
@@ -328,31 +331,35 @@ void StressControlledIntegrator::second_half(const Box& box, Particles& p, const
       a.omega[i] += (half / a.inertia[i]) * a.torque[i];
     }
   });
-  kinetic_tensor_ = kinetic_of(p);
-  kick_cell(box, virial, kinetic_tensor_);
+  state_.kinetic_tensor = kinetic_of(p);
+  kick_cell(box, virial, state_.kinetic_tensor);
 }
 
 void StressControlledIntegrator::on_flip(const CellFlip& flip) {
-  reference_h_ = reference_h_ * flip.basis.cast<double>();
-  update_reference_stress(reference_h_.inverse());
+  state_.reference_h = state_.reference_h * flip.basis.cast<double>();
+  update_reference_stress(state_.reference_h.inverse());
 }
 
 Mat3 StressControlledIntegrator::drag_stress(const Box& box) const {
   const double scale = spec_.cell_mass / box.volume();
   Mat3 d = Mat3::Zero();
-  for (int k = 0; k < 3; ++k) d(k, k) = spec_.volumetric_drag * scale * cell_velocity_(k, k);
+  for (int k = 0; k < 3; ++k) d(k, k) = spec_.volumetric_drag * scale * state_.cell_velocity(k, k);
   for (const auto& ab : off_diagonal) {
-    d(ab[0], ab[1]) = d(ab[1], ab[0]) = spec_.shear_drag * scale * cell_velocity_(ab[0], ab[1]);
+    d(ab[0], ab[1]) = d(ab[1], ab[0]) =
+        spec_.shear_drag * scale * state_.cell_velocity(ab[0], ab[1]);
   }
   return d;
 }
 
 double StressControlledIntegrator::cell_energy(const Box& box) const {
-  const double kinetic = 0.5 * spec_.cell_mass * cell_velocity_.cwiseProduct(cell_velocity_).sum();
+  const double kinetic =
+      0.5 * spec_.cell_mass * state_.cell_velocity.cwiseProduct(state_.cell_velocity).sum();
   const Mat3& h = box.h();
   const double strain =
-      0.5 * (sigma_ * (h.transpose() * h - reference_h_.transpose() * reference_h_)).trace();
-  return kinetic + target_pressure_ * (box.volume() - reference_volume_) + strain;
+      0.5 * (state_.reference_stress *
+             (h.transpose() * h - state_.reference_h.transpose() * state_.reference_h))
+                .trace();
+  return kinetic + target_pressure_ * (box.volume() - state_.reference_volume) + strain;
 }
 
 double StressControlledIntegrator::conserved_quantity(const Box& box, const Particles& p,
@@ -365,35 +372,11 @@ double StressControlledIntegrator::conserved_quantity(const Box& box, const Part
 }
 
 StressControlledIntegrator::Snapshot StressControlledIntegrator::snapshot() const {
-  return Snapshot{n_,
-                  fixed_point_,
-                  cell_velocity_,
-                  mtk_rate_,
-                  reference_h_,
-                  reference_volume_,
-                  sigma_,
-                  internal_stress_,
-                  kinetic_tensor_,
-                  velocity_gradient_integral_,
-                  elapsed_time_,
-                  steps_,
-                  ready_};
+  return state_;
 }
 
 void StressControlledIntegrator::restore(const Snapshot& s) {
-  n_ = static_cast<std::size_t>(s.particles);
-  fixed_point_ = s.fixed_point;
-  cell_velocity_ = s.cell_velocity;
-  mtk_rate_ = s.mtk_rate;
-  reference_h_ = s.reference_h;
-  reference_volume_ = s.reference_volume;
-  sigma_ = s.reference_stress;
-  internal_stress_ = s.internal_stress;
-  kinetic_tensor_ = s.kinetic_tensor;
-  velocity_gradient_integral_ = s.velocity_gradient_integral;
-  elapsed_time_ = s.elapsed_time;
-  steps_ = s.steps;
-  ready_ = s.ready;
+  state_ = s;
 }
 
 }  // namespace flowarrest

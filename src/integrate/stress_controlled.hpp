@@ -94,28 +94,30 @@ class StressControlledIntegrator {
   void on_flip(const CellFlip& flip);
 
   // The cell velocity omega_dot = L, upper triangular.
-  const Mat3& cell_velocity() const { return cell_velocity_; }
+  const Mat3& cell_velocity() const { return state_.cell_velocity; }
   void set_cell_velocity(const Mat3& velocity);
   // The integral of L dt since setup (per step: dt times the omega_dot that moves the cell),
   // and the time since setup; flips leave both unchanged.
-  const Mat3& velocity_gradient_integral() const { return velocity_gradient_integral_; }
-  double elapsed_time() const { return elapsed_time_; }
-  std::uint64_t steps() const { return steps_; }
+  const Mat3& velocity_gradient_integral() const { return state_.velocity_gradient_integral; }
+  double elapsed_time() const { return state_.elapsed_time; }
+  std::uint64_t steps() const { return state_.steps; }
 
   // The internal stress of the last cell kick: (contact virial + kinetic tensor) / V, symmetric
   // (its upper triangle is what the dynamics uses).
-  const Mat3& internal_stress() const { return internal_stress_; }
-  const Mat3& kinetic_tensor() const { return kinetic_tensor_; }  // of that kick, unscaled by V
+  const Mat3& internal_stress() const { return state_.internal_stress; }
+  const Mat3& kinetic_tensor() const {
+    return state_.kinetic_tensor;
+  }  // of that kick, unscaled by V
   // The stress carried by the drag at the current cell velocity: gamma_ab W L_ab / V for a <= b
   // (mirrored below the diagonal). At steady cell motion the internal stress is the applied
   // stress plus this (physics.md: the drag acts as a dashpot in parallel with the packing).
   Mat3 drag_stress(const Box& box) const;
 
-  const Mat3& reference_cell() const { return reference_h_; }
-  double reference_volume() const { return reference_volume_; }
+  const Mat3& reference_cell() const { return state_.reference_h; }
+  double reference_volume() const { return state_.reference_volume; }
   double target_pressure() const { return target_pressure_; }
   // Sigma = V0 H0^-1 (P_a - p_a I) H0^-T.
-  const Mat3& reference_stress() const { return sigma_; }
+  const Mat3& reference_stress() const { return state_.reference_stress; }
 
   // The cell's share of the conserved quantity: sum over the six components of
   // W omega_dot^2 / 2, plus p_a (V - V0), plus the strain energy tr(Sigma (H^T H - H0^T H0)) / 2.
@@ -125,16 +127,18 @@ class StressControlledIntegrator {
   // act or the rotational kinetic stress is off, up to the integration error.
   double conserved_quantity(const Box& box, const Particles& p, double potential_energy) const;
 
-  // The integrator's dynamic state, for checkpoints (run/checkpoint.hpp): restore() of a
-  // snapshot() on an integrator made with the same spec and dt continues bitwise as the original.
+  // The integrator's dynamic state, which it keeps in this one record (so that checkpoints,
+  // run/checkpoint.hpp, store what the integrator uses, with no second list to keep in step):
+  // restore() of a snapshot() on an integrator made with the same spec and dt continues bitwise
+  // as the original.
   struct Snapshot {
     std::uint64_t particles = 0;
     Vec3 fixed_point = Vec3::Zero();
     Mat3 cell_velocity = Mat3::Zero();
-    double mtk_rate = 0.0;
+    double mtk_rate = 0.0;  // tr(omega_dot) / (3N), as set by the last cell kick
     Mat3 reference_h = Mat3::Identity();
     double reference_volume = 0.0;
-    Mat3 reference_stress = Mat3::Zero();
+    Mat3 reference_stress = Mat3::Zero();  // Sigma = V0 H0^-1 (P_a - p_a I) H0^-T
     Mat3 internal_stress = Mat3::Zero();
     Mat3 kinetic_tensor = Mat3::Zero();
     Mat3 velocity_gradient_integral = Mat3::Zero();
@@ -148,7 +152,7 @@ class StressControlledIntegrator {
   // after restore(), since the stored one was computed under the spec of the run that wrote it
   // (a checkpoint may start a run with, e.g., another rotational_kinetic_stress). For the same
   // spec it gives the stored tensor bit for bit.
-  void refresh_kinetic_tensor(const Particles& p) { kinetic_tensor_ = kinetic_of(p); }
+  void refresh_kinetic_tensor(const Particles& p) { state_.kinetic_tensor = kinetic_of(p); }
 
  private:
   Mat3 kinetic_of(const Particles& p) const;
@@ -163,20 +167,8 @@ class StressControlledIntegrator {
   int threads_ = 1;
   double drag_factor_diagonal_;
   double drag_factor_shear_;
-  std::size_t n_ = 0;
-  Vec3 fixed_point_ = Vec3::Zero();
-  Mat3 cell_velocity_ = Mat3::Zero();
-  double mtk_rate_ = 0.0;  // tr(omega_dot) / (3N), as set by the last cell kick
-  Mat3 reference_h_ = Mat3::Identity();
-  double reference_volume_ = 0.0;
   double target_pressure_ = 0.0;
-  Mat3 sigma_ = Mat3::Zero();
-  Mat3 internal_stress_ = Mat3::Zero();
-  Mat3 kinetic_tensor_ = Mat3::Zero();
-  Mat3 velocity_gradient_integral_ = Mat3::Zero();
-  double elapsed_time_ = 0.0;
-  std::uint64_t steps_ = 0;
-  bool ready_ = false;
+  Snapshot state_;  // everything that evolves, kept in the one record checkpoints store
 };
 
 }  // namespace flowarrest

@@ -32,337 +32,347 @@ std::uint64_t fnv1a(std::string_view bytes) {
   return h;
 }
 
+// The two directions of the format. Each persisted type is described once, by a transfer()
+// below that names its fields in file order; with a Writer it appends them, with a Reader it
+// reads them back into the same fields, so the writer and the reader cannot drift apart.
 class Writer {
  public:
+  static constexpr bool reading = false;
+  static constexpr std::uint64_t any = ~std::uint64_t{0};
   template <class T>
   void pod(const T& x) {
     static_assert(std::is_trivially_copyable_v<T>);
-    out_.append(reinterpret_cast<const char*>(&x), sizeof(T));
+    bytes(&x, sizeof(T));
   }
-  void mat(const Mat3& m) { out_.append(reinterpret_cast<const char*>(m.data()), sizeof(Mat3)); }
-  void vec(const Vec3& v) { out_.append(reinterpret_cast<const char*>(v.data()), sizeof(Vec3)); }
+  void flag(const bool& x) { pod<std::uint8_t>(x ? 1 : 0); }
+  void count(const std::uint64_t& x) { pod(x); }
+  template <class E>
+  void enumeration(const E& x, E) {
+    pod(static_cast<std::uint8_t>(x));
+  }
+  void mat(const Mat3& m) { bytes(m.data(), sizeof(Mat3)); }
+  void vec(const Vec3& v) { bytes(v.data(), sizeof(Vec3)); }
   template <class T>
-  void array(const std::vector<T>& v) {
+  void array(const std::vector<T>& v, std::uint64_t /*expected_size*/, const char* /*what*/) {
     pod<std::uint64_t>(v.size());
-    out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    bytes(v.data(), v.size() * sizeof(T));
   }
   void text(const std::string& s) {
     pod<std::uint64_t>(s.size());
     out_.append(s);
   }
+  // A flag, then the value (a default one when absent, so that the layout is fixed).
+  template <class T, class Transfer>
+  void optional(const std::optional<T>& x, Transfer transfer) {
+    flag(x.has_value());
+    const T value = x.value_or(T{});
+    transfer(*this, value);
+  }
+  // The count, then each record.
+  template <class Sequence, class Transfer>
+  void records(const Sequence& items, std::size_t /*record_bytes*/, const char* /*what*/,
+               Transfer transfer) {
+    pod<std::uint64_t>(items.size());
+    for (const auto& item : items) transfer(*this, item);
+  }
   const std::string& bytes() const { return out_; }
 
  private:
+  void bytes(const void* data, std::size_t size) {
+    out_.append(static_cast<const char*>(data), size);
+  }
   std::string out_;
 };
 
 class Reader {
  public:
+  static constexpr bool reading = true;
+  static constexpr std::uint64_t any = ~std::uint64_t{0};
   Reader(std::string_view bytes, const std::string& path) : in_(bytes), path_(path) {}
   [[noreturn]] void fail(const std::string& why) const {
     throw InputError("checkpoint", path_, why);
   }
   template <class T>
-  T pod() {
+  void pod(T& x) {
     static_assert(std::is_trivially_copyable_v<T>);
-    need(sizeof(T));
-    T x;
-    std::memcpy(&x, in_.data() + at_, sizeof(T));
-    at_ += sizeof(T);
-    return x;
+    take(&x, sizeof(T));
   }
-  Mat3 mat() {
-    need(sizeof(Mat3));
-    Mat3 m;
-    std::memcpy(m.data(), in_.data() + at_, sizeof(Mat3));
-    at_ += sizeof(Mat3);
-    return m;
+  void flag(bool& x) {
+    std::uint8_t b = 0;
+    pod(b);
+    x = b != 0;
   }
-  Vec3 vec() {
-    need(sizeof(Vec3));
-    Vec3 v;
-    std::memcpy(v.data(), in_.data() + at_, sizeof(Vec3));
-    at_ += sizeof(Vec3);
-    return v;
+  void count(std::uint64_t& x) { pod(x); }
+  template <class E>
+  void enumeration(E& x, E last) {
+    std::uint8_t b = 0;
+    pod(b);
+    if (b > static_cast<std::uint8_t>(last)) fail(fmt::format("bad enumeration value {}", b));
+    x = static_cast<E>(b);
   }
+  void mat(Mat3& m) { take(m.data(), sizeof(Mat3)); }
+  void vec(Vec3& v) { take(v.data(), sizeof(Vec3)); }
   template <class T>
-  std::vector<T> array(std::uint64_t expected_size, const char* what) {
-    const auto n = pod<std::uint64_t>();
+  void array(std::vector<T>& v, std::uint64_t expected_size, const char* what) {
+    std::uint64_t n = 0;
+    pod(n);
     if (expected_size != any && n != expected_size) {
       fail(fmt::format("{} has {} entries, expected {}", what, n, expected_size));
     }
-    if (n > (in_.size() - at_) / sizeof(T)) fail(fmt::format("truncated in {}", what));
-    std::vector<T> v(n);
-    if (n > 0) std::memcpy(static_cast<void*>(v.data()), in_.data() + at_, n * sizeof(T));
-    at_ += n * sizeof(T);
-    return v;
+    if (n > remaining() / sizeof(T)) fail(fmt::format("truncated in {}", what));
+    v.resize(n);
+    if (n > 0) take(static_cast<void*>(v.data()), n * sizeof(T));
   }
-  std::string text() {
-    const auto n = pod<std::uint64_t>();
+  void text(std::string& s) {
+    std::uint64_t n = 0;
+    pod(n);
     need(n);
-    std::string s(in_.substr(at_, n));
+    s = std::string(in_.substr(at_, n));
     at_ += n;
-    return s;
+  }
+  template <class T, class Transfer>
+  void optional(std::optional<T>& x, Transfer transfer) {
+    bool present = false;
+    flag(present);
+    T value{};
+    transfer(*this, value);
+    if (present) {
+      x = value;
+    } else {
+      x.reset();
+    }
+  }
+  template <class Sequence, class Transfer>
+  void records(Sequence& items, std::size_t record_bytes, const char* what, Transfer transfer) {
+    std::uint64_t n = 0;
+    pod(n);
+    // A count beyond what is left is a corrupt file, not an allocation.
+    if (n > remaining() / record_bytes) fail(fmt::format("truncated in {}", what));
+    items.clear();
+    for (std::uint64_t k = 0; k < n; ++k) {
+      typename Sequence::value_type item;
+      transfer(*this, item);
+      items.push_back(item);
+    }
   }
   bool done() const { return at_ == in_.size(); }
   std::size_t remaining() const { return in_.size() - at_; }
-  static constexpr std::uint64_t any = ~std::uint64_t{0};
 
  private:
   void need(std::uint64_t n) const {
     if (n > in_.size() - at_) fail("truncated");
+  }
+  void take(void* data, std::size_t size) {
+    need(size);
+    std::memcpy(data, in_.data() + at_, size);
+    at_ += size;
   }
   std::string_view in_;
   std::size_t at_ = 0;
   std::string path_;
 };
 
-void write_payload(Writer& w, const Checkpoint& c) {
-  w.text(c.config_toml);
-  const State& s = c.state;
-  w.pod(s.step);
-  w.mat(s.box.h());
-  w.vec(s.box.origin());
-  const Particles& p = s.particles;
-  w.array(p.id);
-  w.array(p.diameter);
-  w.array(p.radius);
-  w.array(p.density);
-  w.array(p.mass);
-  w.array(p.inertia);
-  w.array(p.position);
-  w.array(p.image);
-  w.array(p.velocity);
-  w.array(p.omega);
-  w.array(p.force);
-  w.array(p.torque);
-
-  const Simulation::Internals& in = c.internals;
-  const PairList& list = in.neighbors.list;
-  w.array(list.row_start);
-  w.array(list.partner);
-  w.array(list.image);
-  w.array(in.neighbors.built_positions);
-  w.mat(in.neighbors.built_h_inv);
-  w.pod(in.neighbors.max_contact);
-  w.pod(in.neighbors.builds);
-  // The springs, each with the ids of its pair (checked on reading).
-  std::vector<std::int64_t> pair_ids;
-  pair_ids.reserve(2 * list.pairs());
-  for (std::size_t i = 0; i < list.rows(); ++i) {
-    for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
-      pair_ids.push_back(p.id[i]);
-      pair_ids.push_back(p.id[list.partner[k]]);
-    }
+// A reader's check of what it has just read (the writer's data passes by construction).
+template <class Io>
+void require(Io& io, bool ok, const std::string& why) {
+  if constexpr (Io::reading) {
+    if (!ok) io.fail(why);
   }
-  w.array(pair_ids);
-  w.array(in.springs);
-  w.mat(in.sums.virial);
-  w.pod(in.sums.elastic_energy);
-  w.pod<std::uint64_t>(in.sums.contacts);
-  w.pod(in.last_sort_step);
-  w.pod<std::uint8_t>(in.sorted_once);
-  w.pod(in.flips);
-  w.pod<std::uint8_t>(in.cell.has_value());
-  if (in.cell) {
-    const auto& k = *in.cell;
-    w.pod(k.particles);
-    w.vec(k.fixed_point);
-    w.mat(k.cell_velocity);
-    w.pod(k.mtk_rate);
-    w.mat(k.reference_h);
-    w.pod(k.reference_volume);
-    w.mat(k.reference_stress);
-    w.mat(k.internal_stress);
-    w.mat(k.kinetic_tensor);
-    w.mat(k.velocity_gradient_integral);
-    w.pod(k.elapsed_time);
-    w.pod(k.steps);
-    w.pod<std::uint8_t>(k.ready);
-  }
-
-  const ProtocolState& ps = c.protocol;
-  w.pod(ps.rows);
-  w.pod(ps.last_row_step);
-  w.mat(ps.last_row_integral);
-  const ArrestStatus& a = ps.arrest;
-  w.pod<std::uint8_t>(static_cast<std::uint8_t>(a.outcome));
-  w.pod<std::uint8_t>(a.t_c.has_value());
-  w.pod(a.t_c.value_or(0.0));
-  w.pod<std::uint8_t>(a.crossing.has_value());
-  const IntervalMean crossing = a.crossing.value_or(IntervalMean{});
-  w.pod(crossing.t_start);
-  w.pod(crossing.t_end);
-  w.pod(crossing.shear_rate);
-  w.pod<std::uint64_t>(a.rejected_crossings);
-  w.pod<std::uint64_t>(a.intervals);
-  w.pod(a.observed_until);
-  const NetStrainState& net = ps.net_arrest;
-  w.pod<std::uint8_t>(net.t_arrest.has_value());
-  w.pod(net.t_arrest.value_or(0.0));
-  w.pod<std::uint8_t>(net.last_window.has_value());
-  const WindowRate window = net.last_window.value_or(WindowRate{});
-  w.pod(window.t_start);
-  w.pod(window.t_end);
-  w.pod(window.shear_rate);
-  w.pod(window.volumetric_rate);
-  w.pod<std::uint64_t>(net.samples.size());
-  for (const StrainSample& sample : net.samples) {
-    w.pod(sample.t);
-    w.mat(sample.integral);
-  }
-
-  w.pod(c.stats.wall_seconds);
-  w.pod(c.stats.step_seconds);
-  w.pod(c.stats.steps);
-  w.pod(c.stats.invocations);
-  w.pod(c.timeseries_bytes);
 }
 
-Checkpoint read_payload(Reader& r) {
-  Checkpoint c;
-  c.config_toml = r.text();
-  State& s = c.state;
-  s.step = r.pod<std::uint64_t>();
-  const Mat3 h = r.mat();
-  const Vec3 origin = r.vec();
-  try {
-    s.box = Box(h, origin);
-  } catch (const InputError& e) {
-    r.fail(std::string("bad cell: ") + e.what());
-  }
-  Particles& p = s.particles;
-  p.id = r.array<std::int64_t>(Reader::any, "ids");
-  const std::uint64_t n = p.id.size();
-  if (n == 0) r.fail("no particles");
-  p.diameter = r.array<double>(n, "diameters");
-  p.radius = r.array<double>(n, "radii");
-  p.density = r.array<double>(n, "densities");
-  p.mass = r.array<double>(n, "masses");
-  p.inertia = r.array<double>(n, "moments of inertia");
-  p.position = r.array<Vec3>(n, "positions");
-  p.image = r.array<IVec3>(n, "images");
-  p.velocity = r.array<Vec3>(n, "velocities");
-  p.omega = r.array<Vec3>(n, "angular velocities");
-  p.force = r.array<Vec3>(n, "forces");
-  p.torque = r.array<Vec3>(n, "torques");
-  if (std::set<std::int64_t>(p.id.begin(), p.id.end()).size() != n)
-    r.fail("duplicate particle ids");
+// const-ness follows the direction: the Writer sees const records, the Reader mutable ones.
+template <class Io, class T>
+using Record = std::conditional_t<Io::reading, T, const T>;
 
-  Simulation::Internals& in = c.internals;
-  PairList& list = in.neighbors.list;
-  list.row_start = r.array<std::uint32_t>(n + 1, "neighbour-list rows");
-  list.partner = r.array<std::uint32_t>(Reader::any, "neighbour-list partners");
-  list.image = r.array<std::uint8_t>(list.partner.size(), "neighbour-list images");
-  in.neighbors.built_positions = r.array<Vec3>(n, "neighbour-list build positions");
-  in.neighbors.built_h_inv = r.mat();
-  in.neighbors.max_contact = r.pod<double>();
-  in.neighbors.builds = r.pod<std::uint64_t>();
-  if (list.row_start.front() != 0 || list.row_start.back() != list.partner.size()) {
-    r.fail("inconsistent neighbour list");
+template <class Io>
+void transfer(Io& io, Record<Io, Box>& box) {
+  Mat3 h = box.h();
+  Vec3 origin = box.origin();
+  io.mat(h);
+  io.vec(origin);
+  if constexpr (Io::reading) {
+    try {
+      box = Box(h, origin);
+    } catch (const InputError& e) {
+      io.fail(std::string("bad cell: ") + e.what());
+    }
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (list.row_start[i] > list.row_start[i + 1]) r.fail("inconsistent neighbour list");
+}
+
+template <class Io>
+void transfer(Io& io, Record<Io, Particles>& p) {
+  io.array(p.id, Io::any, "ids");
+  const std::uint64_t n = p.id.size();
+  require(io, n > 0, "no particles");
+  io.array(p.diameter, n, "diameters");
+  io.array(p.radius, n, "radii");
+  io.array(p.density, n, "densities");
+  io.array(p.mass, n, "masses");
+  io.array(p.inertia, n, "moments of inertia");
+  io.array(p.position, n, "positions");
+  io.array(p.image, n, "images");
+  io.array(p.velocity, n, "velocities");
+  io.array(p.omega, n, "angular velocities");
+  io.array(p.force, n, "forces");
+  io.array(p.torque, n, "torques");
+  if constexpr (Io::reading) {
+    require(io, std::set<std::int64_t>(p.id.begin(), p.id.end()).size() == n,
+            "duplicate particle ids");
   }
-  for (std::uint32_t j : list.partner) {
-    if (j >= n) r.fail("neighbour-list partner out of range");
+}
+
+template <class Io>
+void transfer(Io& io, Record<Io, NeighborList::Snapshot>& nb, std::uint64_t n) {
+  io.array(nb.list.row_start, n + 1, "neighbour-list rows");
+  io.array(nb.list.partner, Io::any, "neighbour-list partners");
+  io.array(nb.list.image, nb.list.partner.size(), "neighbour-list images");
+  io.array(nb.built_positions, n, "neighbour-list build positions");
+  io.mat(nb.built_h_inv);
+  io.pod(nb.max_contact);
+  io.count(nb.builds);
+  if constexpr (Io::reading) {
+    const PairList& list = nb.list;
+    bool ordered = list.row_start.front() == 0 && list.row_start.back() == list.partner.size();
+    for (std::size_t i = 0; i < n; ++i)
+      ordered = ordered && list.row_start[i] <= list.row_start[i + 1];
+    require(io, ordered, "inconsistent neighbour list");
+    for (std::uint32_t j : list.partner) require(io, j < n, "neighbour-list partner out of range");
   }
-  const auto pair_ids = r.array<std::int64_t>(2 * list.partner.size(), "spring pair ids");
-  for (std::size_t i = 0, slot = 0; i < n; ++i) {
-    for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k, ++slot) {
-      if (pair_ids[2 * slot] != p.id[i] || pair_ids[2 * slot + 1] != p.id[list.partner[k]]) {
-        r.fail(fmt::format("spring {} belongs to particles {} and {}, but the list has {} and {}",
-                           slot, pair_ids[2 * slot], pair_ids[2 * slot + 1], p.id[i],
-                           p.id[list.partner[k]]));
+}
+
+// The springs, each preceded in the file by the ids of its pair, which the reader checks against
+// the list: a spring is never attached to another pair.
+template <class Io>
+void transfer_springs(Io& io, Record<Io, std::vector<Vec3>>& springs, const PairList& list,
+                      const Particles& p) {
+  std::vector<std::int64_t> pair_ids;
+  if constexpr (!Io::reading) {
+    pair_ids.reserve(2 * list.pairs());
+    for (std::size_t i = 0; i < list.rows(); ++i) {
+      for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
+        pair_ids.push_back(p.id[i]);
+        pair_ids.push_back(p.id[list.partner[k]]);
       }
     }
   }
-  in.springs = r.array<Vec3>(list.partner.size(), "springs");
-  in.sums.virial = r.mat();
-  in.sums.elastic_energy = r.pod<double>();
-  in.sums.contacts = r.pod<std::uint64_t>();
-  in.last_sort_step = r.pod<std::uint64_t>();
-  in.sorted_once = r.pod<std::uint8_t>() != 0;
-  in.flips = r.pod<std::uint64_t>();
-  if (r.pod<std::uint8_t>()) {
-    StressControlledIntegrator::Snapshot k;
-    k.particles = r.pod<std::uint64_t>();
-    k.fixed_point = r.vec();
-    k.cell_velocity = r.mat();
-    k.mtk_rate = r.pod<double>();
-    k.reference_h = r.mat();
-    k.reference_volume = r.pod<double>();
-    k.reference_stress = r.mat();
-    k.internal_stress = r.mat();
-    k.kinetic_tensor = r.mat();
-    k.velocity_gradient_integral = r.mat();
-    k.elapsed_time = r.pod<double>();
-    k.steps = r.pod<std::uint64_t>();
-    k.ready = r.pod<std::uint8_t>() != 0;
-    if (k.particles != n) r.fail("cell state for a different particle count");
-    in.cell = k;
-  }
-
-  ProtocolState& ps = c.protocol;
-  ps.rows = r.pod<std::uint64_t>();
-  ps.last_row_step = r.pod<std::uint64_t>();
-  ps.last_row_integral = r.mat();
-  ArrestStatus& a = ps.arrest;
-  const auto outcome = r.pod<std::uint8_t>();
-  if (outcome > static_cast<std::uint8_t>(ArrestOutcome::arrested)) r.fail("bad arrest outcome");
-  a.outcome = static_cast<ArrestOutcome>(outcome);
-  const bool has_t_c = r.pod<std::uint8_t>() != 0;
-  const double t_c = r.pod<double>();
-  if (has_t_c) a.t_c = t_c;
-  const bool has_crossing = r.pod<std::uint8_t>() != 0;
-  IntervalMean crossing;
-  crossing.t_start = r.pod<double>();
-  crossing.t_end = r.pod<double>();
-  crossing.shear_rate = r.pod<double>();
-  if (has_crossing) a.crossing = crossing;
-  a.rejected_crossings = r.pod<std::uint64_t>();
-  a.intervals = r.pod<std::uint64_t>();
-  a.observed_until = r.pod<double>();
-  NetStrainState& net = ps.net_arrest;
-  const bool has_t_arrest = r.pod<std::uint8_t>() != 0;
-  const double t_arrest = r.pod<double>();
-  if (has_t_arrest) net.t_arrest = t_arrest;
-  const bool has_window = r.pod<std::uint8_t>() != 0;
-  WindowRate window;
-  window.t_start = r.pod<double>();
-  window.t_end = r.pod<double>();
-  window.shear_rate = r.pod<double>();
-  window.volumetric_rate = r.pod<double>();
-  if (has_window) net.last_window = window;
-  const auto samples = r.pod<std::uint64_t>();
-  // Each sample is 80 bytes: a count beyond what is left is a corrupt file, not an allocation.
-  if (samples > r.remaining() / (sizeof(double) + sizeof(Mat3)))
-    r.fail("truncated in the strain window");
-  for (std::uint64_t k = 0; k < samples; ++k) {
-    StrainSample sample;
-    sample.t = r.pod<double>();
-    sample.integral = r.mat();
-    if (!net.samples.empty() && !(sample.t > net.samples.back().t)) {
-      r.fail("strain-window times do not increase");
+  io.array(pair_ids, 2 * list.partner.size(), "spring pair ids");
+  if constexpr (Io::reading) {
+    for (std::size_t i = 0, slot = 0; i < list.rows(); ++i) {
+      for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k, ++slot) {
+        if (pair_ids[2 * slot] != p.id[i] || pair_ids[2 * slot + 1] != p.id[list.partner[k]]) {
+          io.fail(fmt::format(
+              "spring {} belongs to particles {} and {}, but the list has {} and {}", slot,
+              pair_ids[2 * slot], pair_ids[2 * slot + 1], p.id[i], p.id[list.partner[k]]));
+        }
+      }
     }
-    net.samples.push_back(sample);
   }
+  io.array(springs, list.partner.size(), "springs");
+}
 
-  c.stats.wall_seconds = r.pod<double>();
-  c.stats.step_seconds = r.pod<double>();
-  c.stats.steps = r.pod<std::uint64_t>();
-  c.stats.invocations = r.pod<std::uint64_t>();
-  c.timeseries_bytes = r.pod<std::uint64_t>();
-  if (!r.done()) r.fail("unexpected data after the end");
-  if (ps.last_row_step > s.step) r.fail("the output interval starts after the checkpoint's step");
-  return c;
+template <class Io>
+void transfer(Io& io, Record<Io, StressControlledIntegrator::Snapshot>& k) {
+  io.count(k.particles);
+  io.vec(k.fixed_point);
+  io.mat(k.cell_velocity);
+  io.pod(k.mtk_rate);
+  io.mat(k.reference_h);
+  io.pod(k.reference_volume);
+  io.mat(k.reference_stress);
+  io.mat(k.internal_stress);
+  io.mat(k.kinetic_tensor);
+  io.mat(k.velocity_gradient_integral);
+  io.pod(k.elapsed_time);
+  io.count(k.steps);
+  io.flag(k.ready);
+}
+
+template <class Io>
+void transfer(Io& io, Record<Io, Simulation::Internals>& in, const Particles& p) {
+  transfer(io, in.neighbors, p.id.size());
+  transfer_springs(io, in.springs, in.neighbors.list, p);
+  io.mat(in.sums.virial);
+  io.pod(in.sums.elastic_energy);
+  io.count(in.sums.contacts);
+  io.count(in.last_sort_step);
+  io.flag(in.sorted_once);
+  io.count(in.flips);
+  io.optional(in.cell, [](auto& io2, auto& k) { transfer(io2, k); });
+  require(io, !in.cell || in.cell->particles == p.id.size(),
+          "cell state for a different particle count");
+}
+
+template <class Io>
+void transfer(Io& io, Record<Io, IntervalMean>& m) {
+  io.pod(m.t_start);
+  io.pod(m.t_end);
+  io.pod(m.shear_rate);
+}
+
+template <class Io>
+void transfer(Io& io, Record<Io, WindowRate>& w) {
+  io.pod(w.t_start);
+  io.pod(w.t_end);
+  io.pod(w.shear_rate);
+  io.pod(w.volumetric_rate);
+}
+
+template <class Io>
+void transfer(Io& io, Record<Io, StrainSample>& s) {
+  io.pod(s.t);
+  io.mat(s.integral);
+}
+
+template <class Io>
+void transfer(Io& io, Record<Io, ProtocolState>& ps) {
+  io.count(ps.rows);
+  io.count(ps.last_row_step);
+  io.mat(ps.last_row_integral);
+  io.enumeration(ps.arrest.outcome, ArrestOutcome::arrested);
+  io.optional(ps.arrest.t_c, [](auto& io2, auto& t) { io2.pod(t); });
+  io.optional(ps.arrest.crossing, [](auto& io2, auto& m) { transfer(io2, m); });
+  io.count(ps.arrest.rejected_crossings);
+  io.count(ps.arrest.intervals);
+  io.pod(ps.arrest.observed_until);
+  io.optional(ps.net_arrest.t_arrest, [](auto& io2, auto& t) { io2.pod(t); });
+  io.optional(ps.net_arrest.last_window, [](auto& io2, auto& w) { transfer(io2, w); });
+  io.records(ps.net_arrest.samples, sizeof(double) + sizeof(Mat3), "the strain window",
+             [](auto& io2, auto& sample) { transfer(io2, sample); });
+  if constexpr (Io::reading) {
+    const auto& samples = ps.net_arrest.samples;
+    for (std::size_t k = 1; k < samples.size(); ++k) {
+      require(io, samples[k].t > samples[k - 1].t, "strain-window times do not increase");
+    }
+  }
+}
+
+template <class Io>
+void transfer(Io& io, Record<Io, RunStats>& stats) {
+  io.pod(stats.wall_seconds);
+  io.pod(stats.step_seconds);
+  io.count(stats.steps);
+  io.count(stats.invocations);
+}
+
+template <class Io>
+void transfer(Io& io, Record<Io, Checkpoint>& c) {
+  io.text(c.config_toml);
+  io.count(c.state.step);
+  transfer(io, c.state.box);
+  transfer(io, c.state.particles);
+  transfer(io, c.internals, c.state.particles);
+  transfer(io, c.protocol);
+  transfer(io, c.stats);
+  io.count(c.timeseries_bytes);
+  require(io, c.protocol.last_row_step <= c.state.step,
+          "the output interval starts after the checkpoint's step");
 }
 
 }  // namespace
 
 void write_checkpoint(const std::string& path, const Checkpoint& checkpoint) {
   Writer w;
-  write_payload(w, checkpoint);
+  transfer(w, checkpoint);
   const std::string& payload = w.bytes();
   write_file_atomically(path, [&](std::ostream& out) {
     out.write(magic.data(), static_cast<std::streamsize>(magic.size()));
@@ -406,7 +416,10 @@ Checkpoint read_checkpoint(const std::string& path) {
   std::memcpy(&hash, bytes.data() + header + size, 8);
   if (hash != fnv1a(payload)) fail("checksum mismatch (the file is corrupt)");
   Reader r(payload, path);
-  return read_payload(r);
+  Checkpoint checkpoint;
+  transfer(r, checkpoint);
+  if (!r.done()) r.fail("unexpected data after the end");
+  return checkpoint;
 }
 
 }  // namespace flowarrest
