@@ -3,13 +3,6 @@
 #include <algorithm>
 
 namespace flowarrest {
-namespace {
-
-bool is_zero(const Vec3& v) {
-  return v.x() == 0.0 && v.y() == 0.0 && v.z() == 0.0;
-}
-
-}  // namespace
 
 void ContactHistory::carry_over(const PairList& old_list, const PairList& new_list,
                                 const std::vector<std::uint32_t>& new_index_of_old) {
@@ -22,12 +15,12 @@ void ContactHistory::carry_over(const PairList& old_list, const PairList& new_li
   auto for_each_spring = [&](auto&& visit) {
     for (std::size_t i = 0; i < old_list.rows(); ++i) {
       for (std::uint32_t s = old_list.row_start[i]; s < old_list.row_start[i + 1]; ++s) {
-        if (is_zero(xi_[s])) continue;
+        if (Declared::empty(xi_[s])) continue;
         const std::uint32_t a = now(static_cast<std::uint32_t>(i)), b = now(old_list.partner[s]);
         if (a < b) {
           visit(a, b, xi_[s]);
         } else {
-          visit(b, a, Vec3(-xi_[s]));
+          visit(b, a, Declared::flipped(xi_[s]));
         }
       }
     }
@@ -65,7 +58,7 @@ void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
 
 std::size_t ContactHistory::nonzero() const {
   return static_cast<std::size_t>(
-      std::count_if(xi_.begin(), xi_.end(), [](const Vec3& v) { return !is_zero(v); }));
+      std::count_if(xi_.begin(), xi_.end(), [](const Vec3& v) { return !Declared::empty(v); }));
 }
 
 }  // namespace flowarrest

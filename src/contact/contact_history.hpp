@@ -6,9 +6,11 @@
 // so no history is lost or attached to the wrong pair.
 #pragma once
 
+#include <concepts>
 #include <cstdint>
 #include <vector>
 
+#include "contact/contact_model.hpp"
 #include "core/types.hpp"
 #include "neighbor/candidate_pairs.hpp"
 #include "neighbor/pair_list.hpp"
@@ -17,14 +19,18 @@ namespace flowarrest {
 
 class ContactHistory {
  public:
+  // What it stores per pair, and how a flip and an empty history are told (contact_model.hpp).
+  using Declared = StoredHistory;
+  static_assert(std::same_as<Declared::Value, Vec3>, "the slots below hold 3-vectors");
+
   std::vector<Vec3>& slots() { return xi_; }
   const std::vector<Vec3>& slots() const { return xi_; }
 
   // Moves the histories of `old_list` to the slots of `new_list`. new_index_of_old maps a
   // particle's index at the old build to its index now (empty: the particles were not
-  // reordered). A pair listed as (j, i) after having been (i, j) gets -xi, since the spring is
-  // the displacement of i relative to j. Pairs new to the list start at zero; pairs that left it
-  // were not in contact (their history is already zero).
+  // reordered). A pair listed as (j, i) after having been (i, j) gets Declared::flipped(xi)
+  // (-xi: the spring is the displacement of i relative to j). Pairs new to the list start at zero;
+  // pairs that left it were not in contact (their history is already zero).
   void carry_over(const PairList& old_list, const PairList& new_list,
                   const std::vector<std::uint32_t>& new_index_of_old = {});
 

@@ -9,15 +9,19 @@
 //   R_i omega_i + R_j omega_j); the force loop gathers exactly these for every model;
 // - contact test: the spheres overlap, r < R_i + R_j (contact/contact_geometry.hpp), for every
 //   model, so that the vectorised selection tests pairs without the model;
-// - history: one 3-vector per listed pair (the tangential spring xi), zero for a new pair,
-//   erased (zeroed) when the pair is apart, negated when the pair's order flips at a neighbour
-//   rebuild (contact/contact_history.hpp), kept in checkpoints; with update_history false it is
-//   read but not advanced (LAMMPS' setup evaluation);
+// - history: what the model keeps per listed pair between steps, declared as M::History (below:
+//   its value type, how to tell an empty one, what becomes of it when the pair's order flips).
+//   The engine stores one per listed pair, zero for a new pair, erases it when the pair is
+//   apart, applies the declared flip at neighbour rebuilds (contact/contact_history.hpp) and
+//   keeps it in checkpoints; with update_history false it is read but not advanced (LAMMPS'
+//   setup evaluation);
 // - results: the force on i (the force on j is its negative), the torques on i and on j, the
 //   normal force's magnitude, and the pair's elastic energy.
-// A model whose history is not one spring vector (rolling resistance, say) needs the lanes of
-// contact/contact_batch.hpp, the history and the checkpoint extended: they are shaped by this
-// contract.
+// The engine's storage knows one history, TangentialSpring (ContactHistory::Declared); the
+// concept refuses a model that declares another, so that a model with, say, a rolling spring
+// fails to compile here rather than running with a history it does not have. Such a model
+// needs ContactHistory, the lanes of contact/contact_batch.hpp and the checkpoint's springs
+// extended to its declaration.
 #pragma once
 
 #include <concepts>
@@ -26,6 +30,17 @@
 #include "core/types.hpp"
 
 namespace flowarrest {
+
+// The tangential spring xi of a contact: the displacement of i relative to j, so that when the
+// pair is listed as (j, i) after having been (i, j) it becomes -xi.
+struct TangentialSpring {
+  using Value = Vec3;
+  static Value flipped(const Value& xi) { return -xi; }
+  static bool empty(const Value& xi) { return xi.x() == 0.0 && xi.y() == 0.0 && xi.z() == 0.0; }
+};
+
+// The history the engine stores for every listed pair.
+using StoredHistory = TangentialSpring;
 
 struct ContactForce {
   Vec3 force_on_i;  // F_n + F_t; the force on j is its negative
@@ -36,8 +51,9 @@ struct ContactForce {
 };
 
 template <class M>
-concept ContactModel = std::copyable<M> &&
-    requires(const M m, const ContactGeometry& g, Vec3& xi, bool u, double dt) {
+concept ContactModel = std::copyable<M> && std::same_as<typename M::History, StoredHistory> &&
+    requires(const M m, const ContactGeometry& g, typename M::History::Value& xi, bool u,
+             double dt) {
   { m.evaluate(g, xi, u, dt) } -> std::same_as<ContactForce>;
 };
 

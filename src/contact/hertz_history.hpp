@@ -17,6 +17,7 @@
 namespace flowarrest {
 
 struct HertzHistory : SpringDashpotParameters {
+  using History = TangentialSpring;
   [[gnu::always_inline]] ContactForce evaluate(const ContactGeometry& g, Vec3& xi,
                                                bool update_history, double dt) const {
     return detail::spring_dashpot(

@@ -10,6 +10,7 @@
 namespace flowarrest {
 
 struct HookeHistory : SpringDashpotParameters {
+  using History = TangentialSpring;
   // With update_history false the spring xi is read but not advanced (LAMMPS' setup force
   // evaluation at step 0 works so).
   [[gnu::always_inline]] ContactForce evaluate(const ContactGeometry& g, Vec3& xi,
