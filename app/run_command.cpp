@@ -106,6 +106,13 @@ void execute(const ExecuteOptions& o,
                summary["outcome_reason"].get<std::string>(), dir);
     throw CLI::RuntimeError(exit_failed);
   }
+  if (result.already_finished) {
+    if (!o.quiet) {
+      fmt::print("{}: finished before ({} at t = {:.6g}); nothing to do, no file rewritten\n", dir,
+                 summary["outcome"].get<std::string>(), summary["t"].get<double>());
+    }
+    return;
+  }
   if (!o.quiet) {
     const auto& a = summary["arrest"];
     std::string what = summary["outcome"].get<std::string>();

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
+#include <fstream>
+#include <optional>
 #include <utility>
 
 #include "core/errors.hpp"
@@ -22,6 +25,16 @@ JobResult execute(Protocol& protocol, RunDirectory& dir, ProtocolObserver* extra
   result.summary = dir.finish(protocol, result.reason);
   result.path = dir.path();
   return result;
+}
+
+// The run directory's summary.json if it records a finished run; nothing if it is absent,
+// unreadable or of a run that did not finish (the run's end is then written again).
+std::optional<nlohmann::json> finished_summary(const std::string& path) {
+  std::ifstream in(std::filesystem::path(path) / "summary.json");
+  if (!in) return std::nullopt;
+  nlohmann::json summary = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!summary.is_object() || summary.value("status", "") != "finished") return std::nullopt;
+  return summary;
 }
 
 }  // namespace
@@ -67,8 +80,14 @@ JobResult start_job(const RunConfig& config, const std::string& path, bool overw
 
 JobResult resume_job(const RunConfig& config, Checkpoint checkpoint, const std::string& path,
                      ProtocolObserver* extra, const StopRequest& stop_requested) {
-  RunDirectory dir = RunDirectory::reopen(path, checkpoint.timeseries_bytes);
+  const std::uint64_t timeseries_bytes = checkpoint.timeseries_bytes;
   Protocol protocol(config, std::move(checkpoint));
+  if (const auto stop = protocol.finished()) {
+    if (auto summary = finished_summary(path)) {
+      return JobResult{*stop, std::move(*summary), path, /*already_finished=*/true};
+    }
+  }
+  RunDirectory dir = RunDirectory::reopen(path, timeseries_bytes);
   RunDirectory::write_config(path, config);
   return execute(protocol, dir, extra, stop_requested);
 }

@@ -22,6 +22,9 @@ struct JobResult {
   StopReason reason = StopReason::t_max;
   nlohmann::json summary;
   std::string path;  // the run directory
+  // Resumed after it had finished: nothing was run and no file rewritten (summary: the one on
+  // disk).
+  bool already_finished = false;
 };
 
 // The keys that may change when a run is resumed (run.t_max and the output schedules).
@@ -39,7 +42,10 @@ RunConfig resume_config(const Checkpoint& checkpoint, const RunConfig& wanted,
 JobResult start_job(const RunConfig& config, const std::string& path, bool overwrite,
                     ProtocolObserver* extra, const StopRequest& stop_requested);
 
-// Continues the run in `path` from its checkpoint with `config` (from resume_config()).
+// Continues the run in `path` from its checkpoint with `config` (from resume_config()). A run
+// that had finished (its checkpoint is at its stop under `config`, and its summary.json says
+// "finished") is left as it is: its files, the checkpoint's wall-clock record included, are
+// not rewritten.
 JobResult resume_job(const RunConfig& config, Checkpoint checkpoint, const std::string& path,
                      ProtocolObserver* extra, const StopRequest& stop_requested);
 

@@ -8,10 +8,12 @@
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "run/checkpoint.hpp"
 #include "run_test_helpers.hpp"
@@ -115,6 +117,24 @@ TEST(Resume, ADirectoryKilledBeforeItsFirstCheckpointStartsAfresh) {
             test::file_bytes(dir / "whole/timeseries.csv"));
   EXPECT_EQ(test::file_bytes(dir / "killed/final.data"),
             test::file_bytes(dir / "whole/final.data"));
+}
+
+TEST(Resume, AFinishedRunIsLeftAsItIs) {
+  test::ScratchDir dir;
+  test::write_text(dir / "base.toml", "[system]\nn = 100\nseed = 3\n[run]\nt_max = 100\n");
+  ASSERT_EQ(run(dir, "run " + dir / "base.toml" + " --out " + dir / "r -q"), 0);
+  const std::vector<std::string> files = {"checkpoint.bin", "summary.json", "timeseries.csv",
+                                          "final.data", "config.toml"};
+  std::map<std::string, std::string> before;
+  for (const auto& f : files) before[f] = test::file_bytes(dir / ("r/" + f));
+  ASSERT_EQ(run(dir, "resume " + dir / "r"), 0) << test::file_bytes(dir / "out.txt");
+  EXPECT_NE(test::file_bytes(dir / "out.txt").find("nothing to do"), std::string::npos)
+      << test::file_bytes(dir / "out.txt");
+  for (const auto& f : files) EXPECT_EQ(test::file_bytes(dir / ("r/" + f)), before[f]) << f;
+  // A longer t_max is more to do: the run goes on.
+  ASSERT_EQ(run(dir, "resume " + dir / "r -q --set run.t_max=150"), 0)
+      << test::file_bytes(dir / "out.txt");
+  EXPECT_DOUBLE_EQ(summary(dir / "r")["t"].get<double>(), 150.0);
 }
 
 TEST(Resume, AnEditedConfigIsRefusedUnlessTheKeyMayChange) {
