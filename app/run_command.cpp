@@ -123,7 +123,7 @@ void execute(const ExecuteOptions& o,
     }
     if (!a["t_stop"].is_null())
       what += fmt::format(", stopped at t_stop = {:.6g}", a["t_stop"].get<double>());
-    const auto& perf = summary["performance"];
+    const auto& perf = result.performance;
     fmt::print("{}: {} at t = {:.6g}; {:.1f} s, {:.1f} ns per particle-step\n", dir, what,
                summary["t"].get<double>(), perf["wall_seconds"].get<double>(),
                perf["ns_per_particle_step"].get<double>());

@@ -71,8 +71,9 @@ enum class RunState { pending, started, finished, failed };
 
 struct RunRecord {
   RunState state = RunState::pending;
-  nlohmann::json summary;  // of a finished or started run, when readable
-  std::string error;       // of a failed run
+  nlohmann::json summary;      // of a finished or started run, when readable
+  nlohmann::json performance;  // its cost (performance.json), when readable
+  std::string error;           // of a failed run
 };
 
 std::string read_text(const std::string& path) {
@@ -103,6 +104,7 @@ RunRecord inspect(const std::string& path) {
     } catch (const nlohmann::json::exception&) {
       r.summary = nullptr;  // a summary is written atomically: unreadable means foreign
     }
+    r.performance = RunDirectory::read_performance(path, r.summary);
   }
   if (r.state == RunState::pending && fs::exists(RunDirectory::checkpoint_path(path), ec)) {
     r.state = RunState::started;
@@ -191,8 +193,8 @@ std::vector<std::string> row_of(const RunSpec& run, const RunRecord& r) {
   const nlohmann::json& values = at_arrest ? arrest_state : at(s, {"late_time_means"});
   row.push_back(finished ? (at_arrest ? "arrest" : "late") : "");
   for (const char* k : state_columns) row.push_back(csv_number(finished ? at(values, {k}) : none));
-  row.push_back(csv_number(at(s, {"performance", "wall_seconds"})));
-  row.push_back(csv_number(at(s, {"performance", "ns_per_particle_step"})));
+  row.push_back(csv_number(at(r.performance, {"wall_seconds"})));
+  row.push_back(csv_number(at(r.performance, {"ns_per_particle_step"})));
   std::string error = r.error;
   while (!error.empty() && (error.back() == '\n' || error.back() == '\r')) error.pop_back();
   row.push_back(error);
@@ -314,7 +316,7 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
         }
       }
       line += fmt::format(" at t = {:.6g}, {:.0f} s", at(s, {"t"}).get<double>(),
-                          at(s, {"performance", "wall_seconds"}).get<double>());
+                          at(result.performance, {"wall_seconds"}).get<double>());
     } catch (const std::exception& e) {
       failed = true;
       write_error(path, e.what());

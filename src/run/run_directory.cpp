@@ -112,7 +112,7 @@ void RunDirectory::on_checkpoint(Protocol& protocol) {
   write_checkpoint(checkpoint_path(path_), protocol.checkpoint(timeseries_.bytes()));
 }
 
-nlohmann::json RunDirectory::finish(const Protocol& protocol, StopReason reason) {
+RunDirectory::Report RunDirectory::finish(const Protocol& protocol, StopReason reason) {
   timeseries_.sync();
   // No final state of a run stopped on request (it goes on) or gone numerically wrong.
   if (reason != StopReason::interrupted && reason != StopReason::failed) {
@@ -120,11 +120,24 @@ nlohmann::json RunDirectory::finish(const Protocol& protocol, StopReason reason)
     write_lammps_data(join(path_, "final.data"), s.box, s.particles,
                       fmt::format("flowarrest final state, step {}", s.step));
   }
-  const nlohmann::json summary =
-      run_summary(protocol, reason, read_timeseries(join(path_, "timeseries.csv")));
+  Report report{run_summary(protocol, reason, read_timeseries(join(path_, "timeseries.csv"))),
+                run_performance(protocol)};
+  write_file_atomically(join(path_, "performance.json"),
+                        [&](std::ostream& out) { out << report.performance.dump(2) << "\n"; });
   write_file_atomically(join(path_, "summary.json"),
-                        [&](std::ostream& out) { out << summary.dump(2) << "\n"; });
-  return summary;
+                        [&](std::ostream& out) { out << report.summary.dump(2) << "\n"; });
+  return report;
+}
+
+nlohmann::json RunDirectory::read_performance(const std::string& path,
+                                              const nlohmann::json& summary) {
+  std::ifstream in(join(path, "performance.json"));
+  if (in) {
+    nlohmann::json performance = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (performance.is_object()) return performance;
+  }
+  if (summary.is_object() && summary.contains("performance")) return summary["performance"];
+  return nullptr;
 }
 
 }  // namespace flowarrest

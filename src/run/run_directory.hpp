@@ -5,7 +5,8 @@
 //   snapshots/         particles.STEP.dump and contacts.STEP.dump (io/snapshot_dump.hpp)
 //   checkpoint.bin     the last checkpoint (run/checkpoint.hpp), replaced atomically
 //   final.data         the final state as a LAMMPS data file
-//   summary.json       outcome, t_c, state at arrest or late-time means, cost (run/summary.hpp)
+//   summary.json       outcome, t_c, state at arrest or late-time means (run/summary.hpp)
+//   performance.json   the cost: wall-clock times, invocations, neighbour builds, flips
 // Every file but timeseries.csv (appended, and cut back to the checkpoint's length on resume) is
 // written to a temporary name and renamed into place. Other files in the directory are the
 // researcher's and are never touched.
@@ -44,8 +45,16 @@ class RunDirectory : public ProtocolObserver {
   void on_snapshot(Protocol& protocol) override;
   void on_checkpoint(Protocol& protocol) override;
 
-  // Writes final.data (unless the run was interrupted) and summary.json; returns the summary.
-  nlohmann::json finish(const Protocol& protocol, StopReason reason);
+  struct Report {
+    nlohmann::json summary;
+    nlohmann::json performance;
+  };
+  // Writes final.data (unless the run was interrupted or failed), performance.json and then
+  // summary.json (so that a finished summary always has its performance beside it).
+  Report finish(const Protocol& protocol, StopReason reason);
+  // The performance record of the run in `path`: performance.json, or for a run written before
+  // it existed the "performance" block of its summary; null when there is neither.
+  static nlohmann::json read_performance(const std::string& path, const nlohmann::json& summary);
 
   const std::string& path() const { return path_; }
 

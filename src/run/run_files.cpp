@@ -23,8 +23,8 @@ constexpr const char* snapshots_folder = "snapshots";
 // figures are `flowarrest plot`'s, of the same run, and would describe the old one after a
 // replacement.
 constexpr std::string_view top_level_files[] = {
-    run_marker_name, "config.toml",   "timeseries.csv",   "checkpoint.bin",   "final.data",
-    "summary.json",  "fig2_bulk.png", "fig34_fabric.png", "force_network.png"};
+    run_marker_name, "config.toml",      "timeseries.csv", "checkpoint.bin",   "final.data",
+    "summary.json",  "performance.json", "fig2_bulk.png",  "fig34_fabric.png", "force_network.png"};
 
 bool all_digits(std::string_view s) {
   if (s.empty()) return false;

@@ -22,7 +22,9 @@ JobResult execute(Protocol& protocol, RunDirectory& dir, ProtocolObserver* extra
   JobResult result;
   result.reason = protocol.run({&dir, extra ? extra : &none},
                                [&] { return stop_requested && stop_requested(protocol); });
-  result.summary = dir.finish(protocol, result.reason);
+  RunDirectory::Report report = dir.finish(protocol, result.reason);
+  result.summary = std::move(report.summary);
+  result.performance = std::move(report.performance);
   result.path = dir.path();
   return result;
 }
@@ -84,7 +86,9 @@ JobResult resume_job(const RunConfig& config, Checkpoint checkpoint, const std::
   Protocol protocol(config, std::move(checkpoint));
   if (const auto stop = protocol.finished()) {
     if (auto summary = finished_summary(path)) {
-      return JobResult{*stop, std::move(*summary), path, /*already_finished=*/true};
+      nlohmann::json performance = RunDirectory::read_performance(path, *summary);
+      return JobResult{*stop, std::move(*summary), std::move(performance), path,
+                       /*already_finished=*/true};
     }
   }
   RunDirectory dir = RunDirectory::reopen(path, timeseries_bytes);

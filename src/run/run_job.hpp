@@ -21,7 +21,8 @@ using StopRequest = std::function<bool(const Protocol&)>;
 struct JobResult {
   StopReason reason = StopReason::t_max;
   nlohmann::json summary;
-  std::string path;  // the run directory
+  nlohmann::json performance;  // what performance.json holds
+  std::string path;            // the run directory
   // Resumed after it had finished: nothing was run and no file rewritten (summary: the one on
   // disk).
   bool already_finished = false;

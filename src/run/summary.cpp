@@ -193,6 +193,12 @@ nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const Ti
   j["late_time_means"] = late_means(ts, (1.0 - c.run.late_fraction) * t_end);
   j["final"] = ts.rows.empty() ? nlohmann::json(nullptr) : row_json(ts, ts.rows.size() - 1);
 
+  j["config"] = to_json(c);
+  return j;
+}
+
+nlohmann::json run_performance(const Protocol& protocol) {
+  const Simulation& sim = protocol.simulation();
   const RunStats s = protocol.stats();
   nlohmann::json perf;
   perf["wall_seconds"] = s.wall_seconds;
@@ -207,9 +213,7 @@ nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const Ti
       particle_steps > 0 ? 1e9 * s.wall_seconds / particle_steps : 0.0;
   perf["neighbor_builds"] = sim.neighbors().builds();
   perf["flips"] = sim.flips();
-  j["performance"] = perf;
-  j["config"] = to_json(c);
-  return j;
+  return perf;
 }
 
 }  // namespace flowarrest

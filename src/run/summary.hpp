@@ -2,7 +2,10 @@
 // undecided or failed, run/run_outcome.hpp) with its reason, both arrest times (the paper's t_c
 // with the averaging interval that gave it; the net-strain criterion's t_arrest) and the
 // back-dated t_stop, the state at arrest (the time-series row where the deciding criterion
-// confirmed it) or the means over the last run.late_fraction of the time series, and the cost.
+// confirmed it) or the means over the last run.late_fraction of the time series: results only,
+// so that a resumed run's summary.json equals the uninterrupted run's byte for byte.
+// performance.json beside it: the cost (wall-clock times, invocations, neighbour builds, flips),
+// which depends on the machine and on how often the run was resumed.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -16,5 +19,6 @@ namespace flowarrest {
 const char* flowarrest_version();
 
 nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const TimeSeries& series);
+nlohmann::json run_performance(const Protocol& protocol);
 
 }  // namespace flowarrest

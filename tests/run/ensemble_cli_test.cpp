@@ -190,9 +190,9 @@ TEST(Ensemble, KilledAndStartedAgainLosesRepeatsAndRestartsNothing) {
     EXPECT_EQ(test::file_bytes(entry.path().string()),
               test::file_bytes((dir.path() / "killed" / rel / "timeseries.csv").string()))
         << rel;
-    const auto summary = nlohmann::json::parse(
-        test::file_bytes((dir.path() / "killed" / rel / "summary.json").string()));
-    resumed += summary["performance"]["invocations"].get<int>() > 1;
+    const auto performance = nlohmann::json::parse(
+        test::file_bytes((dir.path() / "killed" / rel / "performance.json").string()));
+    resumed += performance["invocations"].get<int>() > 1;
   }
   EXPECT_GE(resumed, 1u);
 }
@@ -229,11 +229,14 @@ TEST(Ensemble, TwoEnsemblesOnOneDirectoryRunEachRunOnce) {
     }
   }
   EXPECT_EQ(ended, 6u) << test::file_bytes(dir / "a.log") << test::file_bytes(dir / "b.log");
+  std::size_t costs = 0;
   for (const auto& entry : fs::recursive_directory_iterator(dir / "both")) {
-    if (entry.path().filename() != "summary.json") continue;
-    const auto summary = nlohmann::json::parse(test::file_bytes(entry.path().string()));
-    EXPECT_EQ(summary["performance"]["invocations"].get<int>(), 1) << entry.path();
+    if (entry.path().filename() != "performance.json") continue;
+    const auto performance = nlohmann::json::parse(test::file_bytes(entry.path().string()));
+    EXPECT_EQ(performance["invocations"].get<int>(), 1) << entry.path();
+    ++costs;
   }
+  EXPECT_EQ(costs, 6u);
 }
 
 TEST(Ensemble, AFailedRunIsRecordedAndTheOthersGoOn) {

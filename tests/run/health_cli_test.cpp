@@ -123,8 +123,8 @@ TEST(Resume, AFinishedRunIsLeftAsItIs) {
   test::ScratchDir dir;
   test::write_text(dir / "base.toml", "[system]\nn = 100\nseed = 3\n[run]\nt_max = 100\n");
   ASSERT_EQ(run(dir, "run " + dir / "base.toml" + " --out " + dir / "r -q"), 0);
-  const std::vector<std::string> files = {"checkpoint.bin", "summary.json", "timeseries.csv",
-                                          "final.data", "config.toml"};
+  const std::vector<std::string> files = {"checkpoint.bin", "summary.json", "performance.json",
+                                          "timeseries.csv", "final.data",   "config.toml"};
   std::map<std::string, std::string> before;
   for (const auto& f : files) before[f] = test::file_bytes(dir / ("r/" + f));
   ASSERT_EQ(run(dir, "resume " + dir / "r"), 0) << test::file_bytes(dir / "out.txt");
@@ -163,8 +163,8 @@ TEST(Resume, AnEditedConfigIsRefusedUnlessTheKeyMayChange) {
 }
 
 // SIGKILL at 20 moments (seeded, so the test is repeatable), each followed by `resume`, then the
-// run finished: every result file is byte for byte the uninterrupted run's (summary.json but for
-// its performance block, which counts the invocations).
+// run finished: every result file is byte for byte the uninterrupted run's, summary.json
+// included (the cost, which counts the invocations, is in performance.json).
 TEST(Resume, TwentyKillsAtRandomMomentsLeaveTheResultsByteIdentical) {
   test::ScratchDir dir;
   test::write_text(dir / "base.toml",
@@ -213,7 +213,7 @@ TEST(Resume, TwentyKillsAtRandomMomentsLeaveTheResultsByteIdentical) {
   }
   EXPECT_GE(kills, 10) << "the uninterrupted run took " << whole_ms << " ms";
   ASSERT_EQ(run(dir, "resume " + killed + " -q"), 0) << test::file_bytes(dir / "out.txt");
-  for (const char* f : {"timeseries.csv", "final.data", "config.toml"}) {
+  for (const char* f : {"timeseries.csv", "final.data", "config.toml", "summary.json"}) {
     EXPECT_EQ(test::file_bytes(dir / "whole/" + f), test::file_bytes(killed + "/" + f)) << f;
   }
   for (const auto& entry : fs::directory_iterator(dir / "whole/snapshots")) {
@@ -221,10 +221,12 @@ TEST(Resume, TwentyKillsAtRandomMomentsLeaveTheResultsByteIdentical) {
               test::file_bytes(killed + "/snapshots/" + entry.path().filename().string()))
         << entry.path().filename();
   }
-  auto a = summary(dir / "whole"), b = summary(killed);
-  a.erase("performance");
-  b.erase("performance");
-  EXPECT_EQ(a, b);
+  const auto performance = nlohmann::json::parse(test::file_bytes(killed + "/performance.json"));
+  // Invocations counted by the checkpoints: a kill before an invocation's first checkpoint
+  // leaves no trace of it.
+  EXPECT_GT(performance["invocations"].get<int>(), 1);
+  EXPECT_LE(performance["invocations"].get<int>(), kills + 1);
+  EXPECT_FALSE(summary(killed).contains("performance"));
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ Result run_protocol(const std::string& toml) {
   RunDirectory out = RunDirectory::create(dir / "run", config, false);
   const StopReason reason = protocol.run({&out}, nullptr);
   Result r;
-  r.summary = out.finish(protocol, reason);
+  r.summary = out.finish(protocol, reason).summary;
   r.series = read_timeseries(dir / "run/timeseries.csv");
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;

@@ -83,10 +83,12 @@ class Resume : public ::testing::Test {
     ASSERT_EQ(run_in(*reference_ / "run", 0, false), StopReason::t_max);
     const nlohmann::json s =
         nlohmann::json::parse(test::file_bytes(*reference_ / "run/summary.json"));
+    const nlohmann::json cost =
+        nlohmann::json::parse(test::file_bytes(*reference_ / "run/performance.json"));
     // The run covers what a checkpoint must carry.
-    ASSERT_GT(s["performance"]["flips"].get<int>(), 0);
+    ASSERT_GT(cost["flips"].get<int>(), 0);
     ASSERT_GT(s["final"]["phi"].get<double>(), 0.55);
-    ASSERT_GT(s["performance"]["neighbor_builds"].get<int>(), 100);
+    ASSERT_GT(cost["neighbor_builds"].get<int>(), 100);
     reference_valid_ = true;
   }
   static void TearDownTestSuite() {
