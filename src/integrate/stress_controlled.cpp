@@ -72,6 +72,12 @@ void StressControlSpec::validate(double dt) const {
     throw InputError("stress_control.flip_tilt", std::to_string(flip_tilt),
                      "must be at least 0.5 (or infinity: never flip)");
   }
+  const Vec3 diagonal = applied_stress.diagonal();
+  if (couple_diagonal &&
+      (diagonal.maxCoeff() - diagonal.minCoeff() > 1e-12 * applied_stress.cwiseAbs().maxCoeff())) {
+    throw InputError("stress_control.couple_diagonal", "true",
+                     "needs equal diagonal applied stresses (xx = yy = zz)");
+  }
 }
 
 StressControlledIntegrator::StressControlledIntegrator(const StressControlSpec& spec, double dt)
@@ -182,10 +188,14 @@ void StressControlledIntegrator::kick_cell(const Box& box, const Mat3& virial,
   // MTK term: tr(K) / (3N) on the diagonal (Eq. 7's (1/3N) sum p^2/m).
   const double mtk_force = kinetic.trace() / third_n;
   const double half = 0.5 * dt_;
+  Vec3 force;
   for (int k = 0; k < 3; ++k) {
-    double f = (state_.internal_stress(k, k) - target_pressure_) * volume / w + mtk_force / w;
-    f -= deviatoric_force(k, k) / w;
-    state_.cell_velocity(k, k) += f * half;
+    force[k] = (state_.internal_stress(k, k) - target_pressure_) * volume / w + mtk_force / w;
+    force[k] -= deviatoric_force(k, k) / w;
+  }
+  if (spec_.couple_diagonal) force.setConstant(force.sum() / 3.0);
+  for (int k = 0; k < 3; ++k) {
+    state_.cell_velocity(k, k) += force[k] * half;
     state_.cell_velocity(k, k) *= drag_factor_diagonal_;
   }
   state_.mtk_rate = state_.cell_velocity.trace() / third_n;

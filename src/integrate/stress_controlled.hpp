@@ -51,6 +51,11 @@ struct StressControlSpec {
   // the translational tensor only (then, without torques, the dynamics conserves its energy
   // also for spinning spheres).
   bool rotational_kinetic_stress = true;
+  // The three diagonal components move together (LAMMPS `couple xyz`): each is driven by the
+  // mean of the three diagonal forces, so the cell dilates isotropically and keeps its aspect
+  // ratios, and a long shear flow cannot flatten it. Only the mean diagonal stress is then held
+  // at p_a; the normal-stress differences are free. Needs equal diagonal applied stresses.
+  bool couple_diagonal = false;
 
   // P_a = p_a I - tau_a (e1 e2 + e2 e1): pressure p_a and a positive Cauchy shear stress tau_a
   // in xy (the paper's sigma_a = p_a I + tau_a (e1 e2 + e2 e1) with its shear written as Cauchy

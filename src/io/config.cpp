@@ -150,6 +150,11 @@ const std::vector<Key>& table() {
       {"cell.rotational_kinetic_stress", "-",
        "include sum I omega omega in the kinetic stress the cell sees (LAMMPS temp/sphere)",
        Flag{[](RunConfig& c) { return &c.cell.rotational_kinetic_stress; }}},
+      {"cell.couple_diagonal", "-",
+       "move the three diagonal components of the cell together (LAMMPS couple xyz): the cell "
+       "keeps its aspect ratios, so a long flow cannot flatten it, and only the mean normal "
+       "stress is held at p_a (needs equal diagonal applied stresses; docs/stress_control.md)",
+       Flag{[](RunConfig& c) { return &c.cell.couple_diagonal; }}},
       {"run.t_max",
        "tau0",
        "end of the run if it has not stopped at arrest before",
@@ -617,6 +622,13 @@ void validate(const RunConfig& c, bool check_files) {
         throw InputError(k, value_toml(c, *find_key(k)),
                          "give either stress.applied or stress.p_a and stress.tau_ratio");
       }
+    }
+  }
+  if (c.cell.couple_diagonal) {
+    const Vec3 diagonal = c.applied_stress().diagonal();
+    if (diagonal.maxCoeff() != diagonal.minCoeff()) {
+      throw InputError("cell.couple_diagonal", "true",
+                       "needs an applied stress with equal diagonal (xx = yy = zz)");
     }
   }
   const double dt = c.integration.dt;

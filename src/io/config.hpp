@@ -66,6 +66,7 @@ struct RunConfig {
     std::uint64_t reference_reset_interval = 1;
     double flip_tilt = 0.6;
     bool rotational_kinetic_stress = true;
+    bool couple_diagonal = false;
   } cell;
   struct Run {
     double t_max = 1e5;

@@ -54,6 +54,7 @@ SimulationSpec simulation_spec(const RunConfig& c, std::size_t n) {
   cell.reference_reset_interval = c.cell.reference_reset_interval;
   cell.flip_tilt = c.cell.flip_tilt;
   cell.rotational_kinetic_stress = c.cell.rotational_kinetic_stress;
+  cell.couple_diagonal = c.cell.couple_diagonal;
   spec.stress_control = cell;
   return spec;
 }

@@ -223,6 +223,50 @@ TEST(StressControlSpec, FactoriesAndConventions) {
   EXPECT_EQ(l.applied_stress, a);
 }
 
+// LAMMPS `couple xyz`: the diagonal of the cell moves as one, driven by the mean of the three
+// diagonal forces, so that an anisotropic internal stress changes the volume but not the cell's
+// aspect ratios; uncoupled, the same stress stretches one side and shrinks another.
+TEST(StressControlledIntegrator, CoupledDiagonalKeepsTheAspectRatios) {
+  const double dt = 0.02;
+  Mat3 h;
+  h << 10.0, 1.0, 0.0, 0.0, 12.0, 0.5, 0.0, 0.0, 8.0;
+  Mat3 virial = Mat3::Zero();
+  virial.diagonal() << 3e-3, 1e-3, 0.5e-3;
+  virial *= 960.0;  // the volume
+  auto run = [&](bool couple) {
+    StressControlSpec spec = free_cell(100.0);
+    spec.applied_stress = StressControlSpec::paper_stress(1e-3, 2e-4);
+    spec.couple_diagonal = couple;
+    StressControlledIntegrator cell(spec, dt);
+    Box box(h, Vec3::Zero());
+    Particles p = one_sphere(Vec3(1, 2, 3), Vec3::Zero());
+    cell.setup(box, p, virial);
+    for (int step = 0; step < 50; ++step) {
+      cell.first_half(box, p, virial);
+      cell.second_half(box, p, virial);
+    }
+    return std::pair{box, Mat3(cell.cell_velocity())};
+  };
+  const auto [coupled, l_coupled] = run(true);
+  const auto [free, l_free] = run(false);
+  EXPECT_EQ(l_coupled(0, 0), l_coupled(1, 1));
+  EXPECT_EQ(l_coupled(1, 1), l_coupled(2, 2));
+  EXPECT_GT(l_coupled(0, 0), 0.0);  // the mean internal pressure is above p_a: it dilates
+  EXPECT_GT(coupled.volume(), 960.0 * 1.0001);
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a + 1; b < 3; ++b) {
+      EXPECT_NEAR(coupled.h()(a, a) / coupled.h()(b, b), h(a, a) / h(b, b), 1e-13) << a << b;
+    }
+  }
+  // Uncoupled, xx (pushed hardest) grows faster than zz (pulled in: below p_a).
+  EXPECT_GT(l_free(0, 0), l_free(1, 1));
+  EXPECT_LT(l_free(2, 2), 0.0);
+  EXPECT_GT(std::abs(free.h()(0, 0) / free.h()(2, 2) - h(0, 0) / h(2, 2)), 1e-3);
+  // The applied shear stress tilts both cells the same way.
+  EXPECT_GT(l_coupled(0, 1), 0.0);
+  EXPECT_GT(l_free(0, 1), 0.0);
+}
+
 TEST(StressControlSpec, ValidationNamesTheField) {
   StressControlSpec good = free_cell(1.0);
   EXPECT_NO_THROW(good.validate(0.02));
@@ -252,6 +296,12 @@ TEST(StressControlSpec, ValidationNamesTheField) {
   s = good;
   s.flip_tilt = std::numeric_limits<double>::infinity();
   EXPECT_NO_THROW(s.validate(0.02));
+  s = good;
+  s.couple_diagonal = true;
+  s.applied_stress = StressControlSpec::paper_stress(1e-4, 3e-5);
+  EXPECT_NO_THROW(s.validate(0.02));
+  s.applied_stress(2, 2) = 2e-4;
+  expect_field(s, "stress_control.couple_diagonal");
   EXPECT_THROW(StressControlledIntegrator(good, 0.0), InputError);
   StressControlledIntegrator cell(good, 0.02);
   Mat3 lower = Mat3::Zero();

@@ -207,6 +207,9 @@ TEST(Config, CrossChecks) {
   EXPECT_EQ(e.value(), "/no/such/file.data");
   e = error_of("[cell]\nshear_drag = 200\n");
   EXPECT_EQ(e.field(), "cell.shear_drag");
+  e = error_of("[cell]\ncouple_diagonal = true\n[stress]\napplied = [1e-4, 2e-4, 1e-4, 0, 0, 0]\n");
+  EXPECT_EQ(e.field(), "cell.couple_diagonal");
+  EXPECT_NE(std::string(e.what()).find("xx = yy = zz"), std::string::npos) << e.what();
 }
 
 TEST(Config, SyntaxErrorNamesTheLine) {

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -74,6 +75,33 @@ TEST(Health, ACellTooThinForTheListStopsWithASummary) {
   EXPECT_EQ(s["outcome"], "failed");
   EXPECT_NE(s["outcome_reason"].get<std::string>().find("thick"), std::string::npos)
       << s["outcome_reason"];
+}
+
+// The remedy for long flows of small systems: with the diagonal of the cell coupled (LAMMPS couple
+// xyz) the flow that flattens the cell of 100 spheres until it fails at t = 19690 (measured with
+// the uncoupled cell, docs/reliability.md) goes on to t_max with its cell still cubic.
+TEST(Health, ACoupledDiagonalKeepsAFlowingCellFromFlattening) {
+  test::ScratchDir dir;
+  test::write_text(dir / "flow.toml",
+                   "[system]\nn = 100\nseed = 4\n[stress]\ntau_ratio = 0.45\n[cell]\n"
+                   "couple_diagonal = true\n[run]\nt_max = 20000\noutput_interval = 5\n");
+  ASSERT_EQ(run(dir, "run " + dir / "flow.toml" + " --out " + dir / "flow -q"), 0)
+      << test::file_bytes(dir / "out.txt");
+  const auto s = summary(dir / "flow");
+  EXPECT_EQ(s["status"], "finished");
+  EXPECT_EQ(s["outcome"], "flowing");
+  const std::string data = test::file_bytes(dir / "flow/final.data");
+  std::vector<double> lengths;
+  for (const char* axis : {"xlo xhi", "ylo yhi", "zlo zhi"}) {
+    const std::size_t end = data.find(axis);
+    ASSERT_NE(end, std::string::npos) << axis;
+    const std::size_t start = data.rfind('\n', end) + 1;
+    double lo = 0, hi = 0;
+    ASSERT_EQ(std::sscanf(data.c_str() + start, "%lf %lf", &lo, &hi), 2);
+    lengths.push_back(hi - lo);
+  }
+  EXPECT_NEAR(lengths[1] / lengths[0], 1.0, 1e-12);
+  EXPECT_NEAR(lengths[2] / lengths[0], 1.0, 1e-12);
 }
 
 TEST(Health, StatesThatCannotRunAreRefusedBeforeAnythingIsWritten) {
