@@ -20,11 +20,12 @@ namespace {
 constexpr const char* snapshots_folder = "snapshots";
 
 // What the run writes at the top of its directory (docs/run.md "The output directory"); the
-// figures are `flowarrest plot`'s, of the same run, and would describe the old one after a
-// replacement.
+// figures are `flowarrest plot`'s and error.txt an ensemble's (a failed run's error), of the same
+// run, and would describe the old one after a replacement.
 constexpr std::string_view top_level_files[] = {
-    run_marker_name, "config.toml",      "timeseries.csv", "checkpoint.bin",   "final.data",
-    "summary.json",  "performance.json", "fig2_bulk.png",  "fig34_fabric.png", "force_network.png"};
+    run_marker_name, "config.toml",      "timeseries.csv",   "checkpoint.bin",
+    "final.data",    "summary.json",     "performance.json", "error.txt",
+    "fig2_bulk.png", "fig34_fabric.png", "force_network.png"};
 
 bool all_digits(std::string_view s) {
   if (s.empty()) return false;

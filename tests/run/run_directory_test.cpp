@@ -25,6 +25,8 @@ void write_run_outputs(const std::string& run) {
   test::write_text(run + "/checkpoint.bin", "checkpoint");
   test::write_text(run + "/final.data", "data");
   test::write_text(run + "/summary.json", "{}");
+  test::write_text(run + "/performance.json", "{}");
+  test::write_text(run + "/error.txt", "an ensemble's record of the old run's failure");
   test::write_text(run + "/fig2_bulk.png", "png");
   test::write_text(run + "/snapshots/particles.0000000000.dump", "dump");
   test::write_text(run + "/snapshots/contacts.0000000000.dump", "dump");
@@ -76,9 +78,9 @@ TEST(RunDirectory, ForceReplacesOnlyTheRunsFiles) {
     EXPECT_TRUE(fs::exists(run + "/" + kept)) << kept << " was removed";
   }
   for (const char* gone :
-       {"checkpoint.bin", "final.data", "summary.json", "fig2_bulk.png",
-        "snapshots/particles.0000000000.dump", "snapshots/contacts.0000000000.dump",
-        "snapshots/particles.0000050000.dump"}) {
+       {"checkpoint.bin", "final.data", "summary.json", "performance.json", "error.txt",
+        "fig2_bulk.png", "snapshots/particles.0000000000.dump",
+        "snapshots/contacts.0000000000.dump", "snapshots/particles.0000050000.dump"}) {
     EXPECT_FALSE(fs::exists(run + "/" + gone)) << gone << " of the old run is still there";
   }
   EXPECT_FALSE(fs::exists(run + "/checkpoint.bin.tmp." + dead_pid));
