@@ -6,13 +6,17 @@
 # the paper's t_c is confirmed over 200 tau0 or t = 40000; then python/lammps_arrest.py writes
 # each run's summary.json and the table beside flowarrest's runs of the same seeds.
 # Resumable: a seed whose summary.json exists is skipped (a cut-off LAMMPS run starts again).
-# Usage: examples/reproduction/lammps/run.sh [--seeds K] [OUT]   (default: 3 seeds,
-#   OUT = studies/reproduction/lammps; FLOWARREST, LMP name the executables)
+# Usage: examples/reproduction/lammps/run.sh [--seeds K] [--mu-s MU] [OUT]   (default: seeds
+#   1-3 of both frictions; --mu-s 1 or 0.001: that friction only; OUT =
+#   studies/reproduction/lammps; FLOWARREST, LMP name the executables)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../../.." && pwd)
-seeds=3
-if [[ ${1:-} == --seeds ]]; then seeds=$2; shift 2; fi
+seeds=3 only=
+while [[ ${1:-} == --seeds || ${1:-} == --mu-s ]]; do
+  if [[ $1 == --seeds ]]; then seeds=$2; else only=$2; fi
+  shift 2
+done
 out=${1:-$repo/studies/reproduction/lammps}
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
 lmp=${LMP:-lmp}
@@ -24,6 +28,7 @@ hold_blocks=$(awk -v h=$hold -v i=$interval 'BEGIN { printf "%d", h / i + 0.5 }'
 
 for condition in "1 0.351" "0.001 0.119"; do
   read -r mu ratio <<<"$condition"
+  [[ -n $only && $only != "$mu" ]] && continue
   for ((seed = 1; seed <= seeds; ++seed)); do
     dir=$out/mu_s=$mu/seed=$(printf %04d "$seed")
     [[ -f $dir/summary.json ]] && continue
