@@ -6,14 +6,23 @@ the cell lx ly lz xy xz yz, the virial pressure tensor, compute fabric's contact
 tensors, the contact count, the interval's mean gamma_dot) and DIR/start.data, and writes
 DIR/summary.json: the outcome, the paper's t_c (end of the first interval with mean gamma_dot
 below the threshold that stays below for the hold, as flowarrest's arrest.criterion =
-"gamma_dot"), and phi, z, mu, a_c, a_n at t_c (or at the end of a run that did not arrest).
+"gamma_dot"), t_stop (back-dated from t_c to the start of the final strain plateau, as
+flowarrest's: the earliest time from which the strain, the integral of the intervals' mean
+velocity gradients, stays within 2e-5 of its value at t_c), and phi, z, mu, a_c, a_n at t_c (or
+at the end of a run that did not arrest).
 LAMMPS counts steps from the start state, which flowarrest wrote after its first step: LAMMPS'
 time is (step + 1) dt on flowarrest's clock.
 
+`resummarise OUT`: the same for every run under OUT that has a summary.json, with the parameters
+it records (after a change of this script).
+
 `table OUT --flowarrest DIR`: collects OUT/mu_s=*/seed=*/summary.json into OUT/lammps.csv and
 writes OUT/table.md: each seed's outcome, t_c and values at arrest from LAMMPS next to
-flowarrest's run of the same seed and set-up (DIR/fig6_paper_mu<mu_s>/ensemble.csv), and the
-means over the seeds that both have.
+flowarrest's run of the same seed and set-up (DIR/fig6_paper_mu<mu_s>/ensemble.csv), the
+means over the seeds that both have, and each quantity's distribution over all of LAMMPS' arrested
+runs against all of flowarrest's arrested runs of the ensemble (medians and the two-sided
+Mann-Whitney U test's p-value: the same seed is not the same trajectory in two engines, whose
+round-off differs, so the ensembles are compared as samples).
 """
 
 import argparse
@@ -25,6 +34,7 @@ import os
 import sys
 
 import numpy as np
+from scipy import stats
 
 
 def write_atomically(path, text):
@@ -66,6 +76,35 @@ def invariant(a, s):
     return math.copysign(math.sqrt(np.tensordot(a, a) / 2.0), np.tensordot(a, s))
 
 
+def velocity_gradient(before, after, interval):
+    """The interval's mean L = dH/dt H^-1 from the cell (lx ly lz xy xz yz) at its two ends."""
+    def cell(v):
+        lx, ly, lz, xy, xz, yz = v
+        return np.array([[lx, xy, xz], [0.0, ly, yz], [0.0, 0.0, lz]])
+    h0, h1 = cell(before), cell(after)
+    return (h1 - h0) @ np.linalg.inv(h1) / interval
+
+
+def shear_of(m):
+    """gamma of sym(m): sqrt(dev:dev / 2), flowarrest's shear_rate() of a matrix."""
+    d = 0.5 * (m + m.T)
+    dev = d - np.trace(d) / 3.0 * np.eye(3)
+    return math.sqrt(np.tensordot(dev, dev) / 2.0)
+
+
+def plateau_start(times, integrals, tolerance):
+    """flowarrest's plateau_start(): the earliest time from which the strain stays within
+    `tolerance` of its last value, in shear and in volume."""
+    last = integrals[-1]
+    k = len(times) - 1
+    while k > 0:
+        d = integrals[k - 1] - last
+        if max(shear_of(d), abs(np.trace(d))) > tolerance:
+            break
+        k -= 1
+    return times[k]
+
+
 def read_series(path):
     rows = []
     with open(path) as f:
@@ -75,10 +114,9 @@ def read_series(path):
             values = [float(w) for w in line.split()]
             if len(values) != 27:
                 sys.exit(f"lammps_arrest.py: {path}:{number}: {len(values)} values, expected 27")
-            if values[0] > 0:  # the line of the set-up (step 0) closes no interval
-                rows.append(values)
-    if not rows:
-        sys.exit(f"lammps_arrest.py: {path} is empty")
+            rows.append(values)
+    if len(rows) < 2:
+        sys.exit(f"lammps_arrest.py: {path} has no interval")
     return rows
 
 
@@ -93,7 +131,9 @@ def first_confirmed_crossing(rates, threshold, hold_blocks):
 
 
 def analyse_run(args):
-    rows = read_series(os.path.join(args.dir, "series.txt"))
+    # The first line is the set-up's (step 0): it closes no interval, but starts the strain.
+    with_setup = read_series(os.path.join(args.dir, "series.txt"))
+    rows = with_setup[1:]
     volume_solid = solid_volume(os.path.join(args.dir, "start.data"))
     with open(os.path.join(args.dir, "start.data")) as f:
         n = next(int(line.split()[0]) for line in f if line.strip().endswith("atoms"))
@@ -101,6 +141,16 @@ def analyse_run(args):
     k = first_confirmed_crossing([r[26] for r in rows], args.threshold, hold_blocks)
     at = rows[k] if k is not None else rows[-1]
     time = lambda row: (row[0] + 1) * args.dt
+    t_stop = None
+    if k is not None:
+        # The strain up to t_c, as flowarrest integrates it (its plateau tolerance: the
+        # net-strain criterion's threshold 1e-8 times its window 2000).
+        times, integral = [time(with_setup[0])], [np.zeros((3, 3))]
+        for before, after in zip(with_setup[: k + 1], with_setup[1 : k + 2]):
+            interval = (after[0] - before[0]) * args.dt
+            integral.append(integral[-1] + velocity_gradient(before[1:7], after[1:7], interval) * interval)
+            times.append(time(after))
+        t_stop = plateau_start(times, integral, 1e-8 * 2000.0)
     lx, ly, lz = at[1], at[2], at[3]
     pressure = symmetric(at[7:13])
     p = np.trace(pressure) / 3.0
@@ -114,6 +164,7 @@ def analyse_run(args):
         "tau_ratio": args.tau_ratio,
         "outcome": "arrested" if k is not None else "not arrested by t_max",
         "t_c": time(at) if k is not None else None,
+        "t_stop": t_stop,
         "t_end": time(rows[-1]),
         "t_max": args.t_max,
         "values_at": "arrest" if k is not None else "end",
@@ -122,12 +173,29 @@ def analyse_run(args):
         "mu": tau / p,
         "a_c": invariant(symmetric(at[13:19]), s),
         "a_n": invariant(symmetric(at[19:25]), s),
+        "interval": args.interval,
+        "hold": args.hold,
+        "threshold": args.threshold,
+        "dt": args.dt,
         "wall_seconds": args.wall_seconds,
         "ns_per_particle_step": 1e9 * args.wall_seconds / (n * rows[-1][0]) if rows[-1][0] else None,
     }
     write_atomically(os.path.join(args.dir, "summary.json"), json.dumps(summary, indent=2) + "\n")
     print(f"  {summary['outcome']}, t_c {summary['t_c']}, phi {summary['phi']:.4f}, "
           f"z {summary['z']:.3f}, a_c {summary['a_c']:.3f}, a_n {summary['a_n']:.3f}")
+
+
+def resummarise(out):
+    for path in sorted(glob.glob(os.path.join(out, "mu_s=*", "seed=*", "summary.json"))):
+        with open(path) as f:
+            s = json.load(f)
+        args = argparse.Namespace(dir=os.path.dirname(path), mu_s=s["mu_s"], tau_ratio=s["tau_ratio"],
+                                  seed=s["seed"], interval=s.get("interval", 5.0),
+                                  hold=s.get("hold", 200.0), threshold=s.get("threshold", 1e-9),
+                                  dt=s.get("dt", 0.02), t_max=s["t_max"],
+                                  wall_seconds=s["wall_seconds"])
+        print(path)
+        analyse_run(args)
 
 
 def flowarrest_rows(directory, mu_s):
@@ -165,15 +233,15 @@ def table(args):
             summaries.append(json.load(f))
     if not summaries:
         sys.exit(f"lammps_arrest.py: no summary.json under {args.out}")
-    fields = ["engine", "seed", "n", "mu_s", "tau_ratio", "outcome", "t_c", "t_end", "t_max",
+    fields = ["engine", "seed", "n", "mu_s", "tau_ratio", "outcome", "t_c", "t_stop", "t_end", "t_max",
               "values_at", "phi", "z", "mu", "a_c", "a_n", "wall_seconds", "ns_per_particle_step"]
     lines = [",".join(fields)]
     for s in summaries:
         lines.append(",".join("" if s[k] is None else str(s[k]) for k in fields))
     write_atomically(os.path.join(args.out, "lammps.csv"), "\n".join(lines) + "\n")
 
-    md = ["| mu_s | tau_a/p_a | seed | engine | outcome | t_c | phi | z | a_c | a_n |",
-          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    md = ["| mu_s | tau_a/p_a | seed | engine | outcome | t_c | t_stop | phi | z | a_c | a_n |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     means = []
     for mu_s in sorted({s["mu_s"] for s in summaries}, reverse=True):
         ours = flowarrest_rows(args.flowarrest, mu_s)
@@ -181,28 +249,46 @@ def table(args):
         both = {"lammps": [], "flowarrest": []}
         for s in sorted(group, key=lambda s: s["seed"]):
             md.append(f"| {mu_s:g} | {s['tau_ratio']:g} | {s['seed']} | LAMMPS | {s['outcome']} | "
-                      f"{show(s['t_c'], 5)} | {show(s['phi'])} | {show(s['z'])} | "
+                      f"{show(s['t_c'], 5)} | {show(s.get('t_stop'), 5)} | {show(s['phi'])} | "
+                      f"{show(s['z'])} | "
                       f"{show(s['a_c'], 3)} | {show(s['a_n'], 3)} |")
             r = ours.get(s["seed"])
             if r is None:
                 md.append(f"| {mu_s:g} | {s['tau_ratio']:g} | {s['seed']} | flowarrest | "
-                          "not run | - | - | - | - | - |")
+                          "not run | - | - | - | - | - | - |")
                 continue
             md.append(f"| {mu_s:g} | {s['tau_ratio']:g} | {s['seed']} | flowarrest | {r['outcome']} | "
-                      f"{show(number(r['t_c']), 5)} | {show(number(r['phi']))} | "
+                      f"{show(number(r['t_c']), 5)} | {show(number(r['t_stop']), 5)} | "
+                      f"{show(number(r['phi']))} | "
                       f"{show(number(r['z']))} | {show(number(r['a_c']), 3)} | "
                       f"{show(number(r['a_n']), 3)} |")
             if s["outcome"] == "arrested" and r["outcome"] == "arrested":
-                both["lammps"].append([s["t_c"], s["phi"], s["z"], s["a_c"], s["a_n"]])
-                both["flowarrest"].append([number(r[k]) for k in ("t_c", "phi", "z", "a_c", "a_n")])
+                both["lammps"].append([s["t_c"], s.get("t_stop"), s["phi"], s["z"], s["a_c"], s["a_n"]])
+                both["flowarrest"].append(
+                    [number(r[k]) for k in ("t_c", "t_stop", "phi", "z", "a_c", "a_n")])
         for engine, rows in both.items():
             if rows:
                 columns = list(zip(*rows))
                 means.append(f"| {mu_s:g} | {engine} | {len(rows)} | "
                              + " | ".join(mean_std(list(c)) for c in columns) + " |")
     md += ["", "Means ± standard deviations over the seeds that arrested with both engines:", "",
-           "| mu_s | engine | runs | t_c | phi | z | a_c | a_n |",
-           "| --- | --- | --- | --- | --- | --- | --- | --- |"] + means
+           "| mu_s | engine | runs | t_c | t_stop | phi | z | a_c | a_n |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"] + means
+    md += ["", "All arrested runs of each engine as samples: median (runs), and the two-sided "
+           "Mann-Whitney U test's p-value for the same distribution:", "",
+           "| mu_s | quantity | LAMMPS | flowarrest | p |", "| --- | --- | --- | --- | --- |"]
+    for mu_s in sorted({s["mu_s"] for s in summaries}, reverse=True):
+        ours = [r for r in flowarrest_rows(args.flowarrest, mu_s).values()
+                if r["outcome"] == "arrested"]
+        theirs = [s for s in summaries if s["mu_s"] == mu_s and s["outcome"] == "arrested"]
+        for key in ("t_c", "t_stop", "phi", "z", "a_c", "a_n"):
+            a = [s[key] for s in theirs if s.get(key) is not None]
+            b = [number(r[key]) for r in ours if number(r[key]) is not None]
+            if not a or not b:
+                continue
+            p = stats.mannwhitneyu(a, b, alternative="two-sided").pvalue
+            md.append(f"| {mu_s:g} | {key} | {np.median(a):.4g} ({len(a)}) | "
+                      f"{np.median(b):.4g} ({len(b)}) | {p:.2g} |")
     write_atomically(os.path.join(args.out, "table.md"), "\n".join(md) + "\n")
     print("\n".join(md))
 
@@ -216,11 +302,18 @@ def main():
                        ("--interval", float), ("--hold", float), ("--threshold", float),
                        ("--dt", float), ("--t-max", float), ("--wall-seconds", float)]:
         run.add_argument(name, type=kind, required=True)
+    again = sub.add_parser("resummarise", help="summarise every run under OUT again")
+    again.add_argument("out")
     tab = sub.add_parser("table", help="LAMMPS' runs beside flowarrest's")
     tab.add_argument("out")
     tab.add_argument("--flowarrest", required=True, help="flowarrest's studies/reproduction")
     args = parser.parse_args()
-    analyse_run(args) if args.command == "run" else table(args)
+    if args.command == "run":
+        analyse_run(args)
+    elif args.command == "resummarise":
+        resummarise(args.out)
+    else:
+        table(args)
 
 
 if __name__ == "__main__":

@@ -13,6 +13,8 @@ import sys
 import tempfile
 import unittest
 
+import numpy as np
+
 PYTHON_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, PYTHON_DIR)
 import lammps_arrest  # noqa: E402
@@ -40,14 +42,33 @@ Velocities
 """
 
 
-def line(step, rate, shear=0.5e-4, contacts=3.0):
+def line(step, rate, shear=0.5e-4, contacts=3.0, tilt=0.0):
     # Pressure 1e-4 with a shear stress in xy; A^c = diag(0.3, -0.3, 0) + xy 0.4; A^n = its half.
-    cell = [10, 10, 10, 0, 0, 0]
+    cell = [10, 10, 10, tilt, 0, 0]
     pressure = [1e-4, 1e-4, 1e-4, shear, 0, 0]
     contact = [0.3, -0.3, 0, 0.4, 0, 0]
     normal = [x / 2 for x in contact]
     values = [step] + cell + pressure + contact + normal + [contacts, rate]
     return " ".join(f"{v:.17g}" for v in values)
+
+
+class StrainTest(unittest.TestCase):
+    def test_the_velocity_gradient_of_a_simple_shear_and_a_dilation(self):
+        before = [10, 10, 10, 0, 0, 0]
+        l = lammps_arrest.velocity_gradient(before, [10, 10, 10, 0.5, 0, 0], 5.0)
+        self.assertAlmostEqual(l[0, 1], 0.5 / 10 / 5, places=15)  # d(xy)/dt / ly
+        self.assertAlmostEqual(lammps_arrest.shear_of(l * 5.0), 0.5 * 0.05, places=14)
+        l = lammps_arrest.velocity_gradient(before, [11, 11, 11, 0, 0, 0], 1.0)
+        self.assertAlmostEqual(np.trace(l), 3 / 11, places=14)
+        self.assertAlmostEqual(lammps_arrest.shear_of(l), 0.0, places=14)
+
+    def test_the_plateau_starts_where_the_strain_stops_changing(self):
+        times = [0, 5, 10, 15, 20]
+        shear = [np.zeros((3, 3)) for _ in times]
+        for k, amount in enumerate([0, 1e-3, 2e-3, 2e-3 + 1e-6, 2e-3]):
+            shear[k][0, 1] = amount
+        self.assertEqual(lammps_arrest.plateau_start(times, shear, 2e-5), 10)
+        self.assertEqual(lammps_arrest.plateau_start(times, shear, 1e-9), 20)
 
 
 class CrossingTest(unittest.TestCase):
@@ -67,15 +88,16 @@ class CrossingTest(unittest.TestCase):
 
 
 class RunTest(unittest.TestCase):
-    def run_script(self, rates, hold, t_max):
+    def run_script(self, rates, hold, t_max, tilts=None):
         tmp = tempfile.mkdtemp(prefix="lammps-arrest-test-")
         with open(os.path.join(tmp, "start.data"), "w") as f:
             f.write(DATA)
         with open(os.path.join(tmp, "series.txt"), "w") as f:
             f.write("# Fix print output for fix series\n")
-            f.write(line(0, 0.0) + "\n")  # the set-up's line: no interval, rate 0
+            tilts = tilts or [0.0] * (len(rates) + 1)
+            f.write(line(0, 0.0, tilt=tilts[0]) + "\n")  # the set-up's line: no interval, rate 0
             for k, rate in enumerate(rates, 1):
-                f.write(line(250 * k, rate) + "\n")
+                f.write(line(250 * k, rate, tilt=tilts[k]) + "\n")
         subprocess.run([sys.executable, SCRIPT, "run", tmp, "--mu-s", "1", "--tau-ratio", "0.5",
                         "--seed", "7", "--interval", "5", "--hold", str(hold), "--threshold",
                         "1e-9", "--dt", "0.02", "--t-max", str(t_max), "--wall-seconds", "2"],
@@ -84,8 +106,12 @@ class RunTest(unittest.TestCase):
             return json.load(f)
 
     def test_an_arrest_gives_t_c_on_flowarrests_clock_and_the_values_there(self):
-        s = self.run_script([1e-4, 1e-6, 1e-10, 1e-10, 1e-10], hold=10, t_max=25)
+        # The cell shears by 0.01 d in each of the first two intervals, then stays.
+        s = self.run_script([1e-4, 1e-6, 1e-10, 1e-10, 1e-10], hold=10, t_max=25,
+                            tilts=[0.0, 0.01, 0.02, 0.02, 0.02, 0.02])
         self.assertEqual(s["outcome"], "arrested")
+        # The strain stops changing at the end of interval 2 (step 500): t_stop, back-dated.
+        self.assertAlmostEqual(s["t_stop"], 501 * 0.02, places=12)
         # interval 3 ends at step 750, i.e. (750 + 1) * 0.02 on flowarrest's clock
         self.assertAlmostEqual(s["t_c"], 751 * 0.02, places=12)
         self.assertAlmostEqual(s["phi"], math.pi / 6 * (1 + 8) / 1000, places=14)
@@ -99,6 +125,7 @@ class RunTest(unittest.TestCase):
         s = self.run_script([1e-4, 1e-10, 1e-4], hold=5, t_max=15)
         self.assertEqual(s["outcome"], "not arrested by t_max")
         self.assertIsNone(s["t_c"])
+        self.assertIsNone(s["t_stop"])
         self.assertEqual(s["values_at"], "end")
 
 
