@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The paper's Fig. 6 arrest ensembles at N = 1000 (docs/reproduction.md), with the paper's set-up
-# and with the engine's defaults, as resumable ensembles, then their statistics and figures
+# and with the engine's defaults, then at N = 3000 with the paper's set-up, as resumable
+# ensembles, then their statistics and figures
 # (ensemble.csv, stats.json, stats.md and the PNGs, beside the runs in RUNS_DIR/<ensemble>/).
 # Usage: examples/reproduction/run.sh [-j K] [--limit N] [RUNS_DIR] (--limit: the first N runs of
 # each sweep this time)   (default RUNS_DIR: studies/reproduction, kept in the
@@ -12,7 +13,7 @@ jobs=()
 while [ "${1:-}" = "-j" ] || [ "${1:-}" = "--limit" ]; do jobs+=("$1" "$2"); shift 2; done
 out=${1:-$repo/studies/reproduction}
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
-for setup in paper defaults; do
+for setup in paper defaults paper_n3000; do
   for mu in 1 0.001; do
     name=fig6_${setup}_mu$mu
     "$fa" ensemble "$here/$name.toml" --out "$out/$name" "${jobs[@]}"

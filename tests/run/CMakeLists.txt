@@ -7,7 +7,8 @@ flowarrest_test(run_unit_test unit
   run_directory_test.cpp
   sweep_test.cpp
   health_check_test.cpp)
-target_compile_definitions(run_unit_test PRIVATE FLOWARREST_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+target_compile_definitions(run_unit_test PRIVATE FLOWARREST_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
+                                                FLOWARREST_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 flowarrest_test(run_validation_test validation
   protocol_test.cpp
   resume_test.cpp)

@@ -3,7 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
 #include "core/errors.hpp"
+#include "io/config.hpp"
 #include "run_test_helpers.hpp"
 
 namespace flowarrest {
@@ -84,6 +89,33 @@ TEST(Sweep, BadInputNamesTheKey) {
                     "\"contact.kn\" = [1.0]\n\"contact.omega_g\" = [1.0]\n")
                 .find("contact.omega_g"),
             std::string::npos);
+}
+
+// Every config and sweep the repository ships (examples/) is valid input: a study script must
+// not fail on its own sweep after hours of other runs.
+TEST(Examples, EveryShippedConfigAndSweepIsValid) {
+  namespace fs = std::filesystem;
+  std::size_t sweeps = 0, configs = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(FLOWARREST_EXAMPLES_DIR)) {
+    if (entry.path().extension() != ".toml") continue;
+    std::ifstream in(entry.path());
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string path = entry.path().string();
+    try {
+      if (text.str().find("[seeds]") != std::string::npos) {
+        EXPECT_FALSE(read_sweep_file(path).runs.empty()) << path;
+        ++sweeps;
+      } else {
+        validate(read_config_file(path));
+        ++configs;
+      }
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << path << ": " << e.what();
+    }
+  }
+  EXPECT_GE(sweeps, 10u);
+  EXPECT_GE(configs, 3u);
 }
 
 }  // namespace
