@@ -289,6 +289,11 @@ def table(args):
             p = stats.mannwhitneyu(a, b, alternative="two-sided").pvalue
             md.append(f"| {mu_s:g} | {key} | {np.median(a):.4g} ({len(a)}) | "
                       f"{np.median(b):.4g} ({len(b)}) | {p:.2g} |")
+    walls = [s["wall_seconds"] for s in summaries]
+    speeds = [s["ns_per_particle_step"] for s in summaries if s.get("ns_per_particle_step")]
+    md += ["", f"LAMMPS' machine time: {sum(walls):.0f} s over {len(walls)} runs (median "
+           f"{np.median(speeds):.0f} ns per particle-step as measured by wall clock, the machine "
+           "shared with other runs)."]
     write_atomically(os.path.join(args.out, "table.md"), "\n".join(md) + "\n")
     print("\n".join(md))
 
