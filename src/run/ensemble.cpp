@@ -249,7 +249,10 @@ EnsembleCounts write_ensemble_csv(const Sweep& sweep, const std::string& dir) {
        : record.state == RunState::failed ? counts.failed
                                           : counts.remaining);
     const std::vector<std::string> row = row_of(run, record);
-    for (std::size_t k = 0; k < row.size(); ++k) text += (k ? "," : "") + csv_field(row[k]);
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      if (k > 0) text += ',';
+      text += csv_field(row[k]);
+    }
     text += "\n";
   }
   write_file_atomically(join(dir, "ensemble.csv"), [&](std::ostream& out) { out << text; });

@@ -192,7 +192,8 @@ Sweep parse_sweep(const std::string& text, const std::string& source, const std:
         const std::string& key = sweep.varied_keys[k];
         apply_override(run.config, key + "=" + value_text(v));
         run.values.emplace_back(key, value_text(v));
-        group += (group.empty() ? "" : ",") + key.substr(key.find('.') + 1) + "=" + label_text(v);
+        if (!group.empty()) group += ',';
+        group += key.substr(key.find('.') + 1) + "=" + label_text(v);
       }
       run.group = group.empty() ? "base" : group;
       apply_override(run.config, fmt::format("system.seed={}", run.seed));
