@@ -22,17 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-def number(x):
-    try:
-        return float(x)
-    except (TypeError, ValueError):
-        return None
-
-
-def show(x, digits=4):
-    x = number(x)
-    return "-" if x is None else f"{x:.{digits}g}"
+from study_output import number, show, write_atomically  # noqa: E402
 
 
 def finished_runs(directory):
@@ -113,13 +103,6 @@ def fabric_figure(directory, n, runs, out):
     fig.tight_layout()
     fig.savefig(out, dpi=130)
     plt.close(fig)
-
-
-def write_atomically(path, text):
-    tmp = f"{path}.tmp.{os.getpid()}"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 def main():

@@ -36,14 +36,7 @@ import sys
 import numpy as np
 from scipy import stats
 
-
-def write_atomically(path, text):
-    tmp = f"{path}.tmp.{os.getpid()}"
-    with open(tmp, "w") as out:
-        out.write(text)
-        out.flush()
-        os.fsync(out.fileno())
-    os.replace(tmp, path)
+from study_output import number, show, write_atomically
 
 
 def solid_volume(data_path):
@@ -204,17 +197,6 @@ def flowarrest_rows(directory, mu_s):
         return {}
     with open(path) as f:
         return {int(r["seed"]): r for r in csv.DictReader(f) if r["status"] == "finished"}
-
-
-def number(x):
-    try:
-        return float(x)
-    except (TypeError, ValueError):
-        return None
-
-
-def show(x, digits=4):
-    return "-" if x is None else f"{x:.{digits}g}"
 
 
 def mean_std(values):
