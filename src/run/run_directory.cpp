@@ -129,6 +129,14 @@ RunDirectory::Report RunDirectory::finish(const Protocol& protocol, StopReason r
   return report;
 }
 
+std::optional<nlohmann::json> RunDirectory::read_finished_summary(const std::string& path) {
+  std::ifstream in(join(path, "summary.json"));
+  if (!in) return std::nullopt;
+  nlohmann::json summary = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!summary.is_object() || summary.value("status", "") != "finished") return std::nullopt;
+  return summary;
+}
+
 nlohmann::json RunDirectory::read_performance(const std::string& path,
                                               const nlohmann::json& summary) {
   std::ifstream in(join(path, "performance.json"));

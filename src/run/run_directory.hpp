@@ -52,6 +52,9 @@ class RunDirectory : public ProtocolObserver {
   // Writes final.data (unless the run was interrupted or failed), performance.json and then
   // summary.json (so that a finished summary always has its performance beside it).
   Report finish(const Protocol& protocol, StopReason reason);
+  // The summary.json of the run in `path` if it records a finished run; nothing if it is absent,
+  // unreadable or of a run that did not finish.
+  static std::optional<nlohmann::json> read_finished_summary(const std::string& path);
   // The performance record of the run in `path`: performance.json, or for a run written before
   // it existed the "performance" block of its summary; null when there is neither.
   static nlohmann::json read_performance(const std::string& path, const nlohmann::json& summary);

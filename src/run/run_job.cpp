@@ -2,9 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <filesystem>
-#include <fstream>
-#include <optional>
 #include <utility>
 
 #include "core/errors.hpp"
@@ -27,16 +24,6 @@ JobResult execute(Protocol& protocol, RunDirectory& dir, ProtocolObserver* extra
   result.performance = std::move(report.performance);
   result.path = dir.path();
   return result;
-}
-
-// The run directory's summary.json if it records a finished run; nothing if it is absent,
-// unreadable or of a run that did not finish (the run's end is then written again).
-std::optional<nlohmann::json> finished_summary(const std::string& path) {
-  std::ifstream in(std::filesystem::path(path) / "summary.json");
-  if (!in) return std::nullopt;
-  nlohmann::json summary = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (!summary.is_object() || summary.value("status", "") != "finished") return std::nullopt;
-  return summary;
 }
 
 }  // namespace
@@ -85,7 +72,7 @@ JobResult resume_job(const RunConfig& config, Checkpoint checkpoint, const std::
   const std::uint64_t timeseries_bytes = checkpoint.timeseries_bytes;
   Protocol protocol(config, std::move(checkpoint));
   if (const auto stop = protocol.finished()) {
-    if (auto summary = finished_summary(path)) {
+    if (auto summary = RunDirectory::read_finished_summary(path)) {
       nlohmann::json performance = RunDirectory::read_performance(path, *summary);
       return JobResult{*stop, std::move(*summary), std::move(performance), path,
                        /*already_finished=*/true};
