@@ -47,7 +47,7 @@ class Writer {
   void flag(const bool& x) { pod<std::uint8_t>(x ? 1 : 0); }
   void count(const std::uint64_t& x) { pod(x); }
   template <class E>
-  void enumeration(const E& x, E) {
+  void enumeration(const E& x, E /*last*/, const char* /*what*/) {
     pod(static_cast<std::uint8_t>(x));
   }
   void mat(const Mat3& m) { bytes(m.data(), sizeof(Mat3)); }
@@ -104,10 +104,10 @@ class Reader {
   }
   void count(std::uint64_t& x) { pod(x); }
   template <class E>
-  void enumeration(E& x, E last) {
+  void enumeration(E& x, E last, const char* what) {
     std::uint8_t b = 0;
     pod(b);
-    if (b > static_cast<std::uint8_t>(last)) fail(fmt::format("bad enumeration value {}", b));
+    if (b > static_cast<std::uint8_t>(last)) fail(fmt::format("bad {} {}", what, b));
     x = static_cast<E>(b);
   }
   void mat(Mat3& m) { take(m.data(), sizeof(Mat3)); }
@@ -328,7 +328,7 @@ void transfer(Io& io, Record<Io, ProtocolState>& ps) {
   io.count(ps.rows);
   io.count(ps.last_row_step);
   io.mat(ps.last_row_integral);
-  io.enumeration(ps.arrest.outcome, ArrestOutcome::arrested);
+  io.enumeration(ps.arrest.outcome, ArrestOutcome::arrested, "arrest outcome");
   io.optional(ps.arrest.t_c, [](auto& io2, auto& t) { io2.pod(t); });
   io.optional(ps.arrest.crossing, [](auto& io2, auto& m) { transfer(io2, m); });
   io.count(ps.arrest.rejected_crossings);
