@@ -1,18 +1,28 @@
 #!/usr/bin/env bash
 # One trajectory in both engines (docs/reproduction.md "LAMMPS beside it"): from the state of a
 # LAMMPS data file (e.g. a run's final.data), flowarrest and LAMMPS run the paper's set-up at
-# mu_s = 1, tau_a/p_a = 0.351 for T tau0 with the same cell mass (flowarrest's omega_g set to
+# mu_s = 1, tau_a/p_a = 0.351 (or --mu-s MU --tau-ratio R) for T tau0 with the same cell mass
+# (flowarrest's omega_g set to
 # LAMMPS' W = (N + 1) Pdamp^2; --default-mass keeps physics.md's W = N / omega_g^2), and the
 # cells are compared every 0.5 tau0: how far apart they are, and when round-off has grown into
 # the chaos of the flow.
-# Usage: examples/reproduction/lammps/diverge.sh [--default-mass] STATE.data [T]  (default T 300)
+# Usage: examples/reproduction/lammps/diverge.sh [--default-mass] [--mu-s MU] [--tau-ratio R]
+#   STATE.data [T]  (default T 300)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../../.." && pwd)
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
 lmp=${LMP:-lmp}
-matched=1
-if [[ ${1:-} == --default-mass ]]; then matched=0; shift; fi
+matched=1 mu=1 ratio=0.351
+while [[ ${1:-} == --* ]]; do
+  case $1 in
+    --default-mass) matched=0; shift ;;
+    --mu-s) mu=$2; shift 2 ;;
+    --tau-ratio) ratio=$2; shift 2 ;;
+    *) echo "diverge.sh: unknown option '$1'" >&2; exit 2 ;;
+  esac
+done
+[[ -n ${1:-} ]] || { echo "usage: diverge.sh [--default-mass] [--mu-s MU] [--tau-ratio R] STATE.data [T]" >&2; exit 2; }
 state=$(realpath "$1")
 t_max=${2:-300}
 work=$(mktemp -d)
@@ -24,10 +34,11 @@ if ((matched)); then
 fi
 "$fa" run "$repo/examples/paper/paper_setup.toml" --set initial.source=data \
   --set initial.file="$state" --set run.t_max="$t_max" --set run.output_interval=0.5 \
-  --set run.stop_at_arrest=false "${mass[@]}" --out "$work/fa" -q
+  --set run.stop_at_arrest=false --set contact.mu_s="$mu" --set stress.tau_ratio="$ratio" \
+  "${mass[@]}" --out "$work/fa" -q
 blocks=$(awk -v t="$t_max" 'BEGIN { printf "%d", t / 0.5 + 0.5 }')
-(cd "$work" && "$lmp" -in "$here/in.arrest" -var data "$state" -var mu 1 -var pa 1e-4 \
-  -var pxy -3.51e-5 -var block_steps 25 -var blocks "$blocks" -var hold_blocks 1000000000 \
+(cd "$work" && "$lmp" -in "$here/in.arrest" -var data "$state" -var mu "$mu" -var pa 1e-4 \
+  -var pxy "$(awk -v r="$ratio" 'BEGIN { printf "%.10g", -1e-4 * r }')" -var block_steps 25 -var blocks "$blocks" -var hold_blocks 1000000000 \
   -var threshold 1e-9 -log log.lammps -screen none)
 /usr/bin/python3 - "$work" <<'PY'
 import sys
