@@ -2,16 +2,27 @@
 # The paper's Fig. 2 scenarios (docs/reproduction.md): one seed at N = 1000 and 3000 for
 # mu_s = 0.001 at tau_a/p_a = 0.019, 0.119, 0.137 and mu_s = 1 at 0.348, 0.351, 0.357, with the
 # paper's set-up, as resumable ensembles; then the Fig. 2 and Figs. 3-4 panels and a table
-# (python/fig2_panels.py) in RUNS_DIR/fig2_mu<mu_s>/.
-# Usage: examples/reproduction/fig2.sh [-j K] [RUNS_DIR]   (default RUNS_DIR: studies/reproduction)
+# (python/fig2_panels.py) in RUNS_DIR/fig2_mu<mu_s>/. With --n10000, then also one seed of each
+# friction at N = 10^4 (mu_s = 0.001 at 0.119, mu_s = 1 at 0.351; fig2_n10000_mu*.toml, some
+# hours of machine time) in RUNS_DIR/fig2_n10000_mu<mu_s>/.
+# Usage: examples/reproduction/fig2.sh [-j K] [--n10000] [RUNS_DIR]
+#   (default RUNS_DIR: studies/reproduction)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../.." && pwd)
-jobs=()
-if [ "${1:-}" = "-j" ]; then jobs=(-j "$2"); shift 2; fi
+jobs=() large=0
+while [[ ${1:-} == -j || ${1:-} == --n10000 ]]; do
+  if [[ $1 == -j ]]; then jobs=(-j "$2"); shift 2; else large=1; shift; fi
+done
 out=${1:-$repo/studies/reproduction}
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
 for mu in 1 0.001; do
   "$fa" ensemble "$here/fig2_mu$mu.toml" --out "$out/fig2_mu$mu" "${jobs[@]}"
   /usr/bin/python3 "$repo/python/fig2_panels.py" "$out/fig2_mu$mu" > /dev/null
 done
+if ((large)); then
+  for mu in 0.001 1; do
+    "$fa" ensemble "$here/fig2_n10000_mu$mu.toml" --out "$out/fig2_n10000_mu$mu" "${jobs[@]}"
+    /usr/bin/python3 "$repo/python/fig2_panels.py" "$out/fig2_n10000_mu$mu" > /dev/null
+  done
+fi
