@@ -3,13 +3,14 @@
 #
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     (default: 60 s for each of the six targets)
 #
-# Configures and builds build-fuzz (clang, -fsanitize=fuzzer,address,undefined), then runs each
-# target for SECONDS on a copy of its seed corpus in fuzz/corpus/<target>/ (the committed corpus
-# is never changed), with -rss_limit_mb=2048 and -timeout=10, and prints per target the
+# Configures and builds build-fuzz (clang, -fsanitize=fuzzer,address,undefined), replays the inputs
+# of past findings (fuzz/findings/<target>/: each must pass), then runs each target for SECONDS
+# on a copy of its seed corpus in fuzz/corpus/<target>/ (the committed corpus is never changed),
+# with -rss_limit_mb=2048 and -timeout=10, and prints per target the
 # executions from libFuzzer's final stats and whether it found anything. A finding leaves the
 # input that shows it (crash-*, timeout-*, oom-*, leak-*) and the log in
-# build-fuzz/fuzz-runs/<target>/; the exit status is 1 if any target found something, 2 on a
-# usage or build error.
+# build-fuzz/fuzz-runs/<target>/; the exit status is 1 if any target found something (or a past
+# finding is back), 2 on a usage or build error.
 #
 # TARGET is a name without its fuzz_ prefix: config lammps_data dump checkpoint
 # checkpoint_payload sweep. Environment: FLOWARREST_FUZZ_BUILD (build directory, default
@@ -62,6 +63,22 @@ final_stat() { sed -n "s/^stat::$1: *\([0-9]*\).*/\1/p" "$2" | tail -n 1 | grep 
 found_any=0
 results=()
 row() { printf '%-24s %11s %7s %6s  %s' "$@"; }
+
+# The inputs of past findings (fuzz/findings/<target>/, all fixed) first: each must pass, so a
+# reader that breaks again fails here whatever the random search finds.
+for t in "${targets[@]}"; do
+  [[ -d "$root/fuzz/findings/$t" ]] || continue
+  log="$build/fuzz-runs/replay_$t.log"
+  mkdir -p "$build/fuzz-runs"
+  if "$build/fuzz/fuzz_$t" "$root/fuzz/findings/$t"/* </dev/null >"$log" 2>&1; then
+    echo "== fuzz_$t: the $(find "$root/fuzz/findings/$t" -type f | wc -l) inputs of past findings pass"
+  else
+    found_any=1
+    echo "== fuzz_$t: an input of a past finding FAILS again (log: $log)"
+    results+=("$(row "fuzz_$t" - - - "FOUND: a past finding is back, see $log")")
+  fi
+done
+
 for t in "${targets[@]}"; do
   work="$build/fuzz-runs/$t"
   rm -rf "$work"
