@@ -1,18 +1,20 @@
 #!/usr/bin/python3
-"""Replicate an orthogonal LAMMPS data file (atom_style sphere) K x K x K times: the large packings
-of the benchmark (N = 8e5 from the N = 1e5 packing) without a compaction of that many spheres,
-which takes hours here. Usage: bench/replicate_data.py IN OUT [K]   (default K = 2)."""
+"""Replicate an orthogonal LAMMPS data file (atom_style sphere) KX x KY x KZ times: the large
+packings of the benchmark (N = 8e5 and 1e6 from the N = 1e5 packing) without a compaction of that
+many spheres, which takes hours here.
+Usage: bench/replicate_data.py IN OUT [KX [KY KZ]]   (default 2 2 2; one K means K K K)."""
 import os
 import sys
 
 
 def main(argv):
-    if len(argv) not in (3, 4):
+    if len(argv) not in (3, 4, 6):
         sys.exit(__doc__)
     source, target = argv[1], argv[2]
-    k = int(argv[3]) if len(argv) == 4 else 2
-    if k < 1:
-        sys.exit(f"replicate_data.py: K must be at least 1, got {k}")
+    counts = [int(w) for w in argv[3:]] or [2]
+    k = counts * 3 if len(counts) == 1 else counts
+    if min(k) < 1:
+        sys.exit(f"replicate_data.py: the copies per direction must be at least 1, got {k}")
     lines = open(source).read().split("\n")
     length = [None, None, None]
     atoms, velocities = [], []
@@ -34,11 +36,11 @@ def main(argv):
     if None in length or not atoms:
         sys.exit(f"replicate_data.py: {source}: no box or no atoms")
     n = len(atoms)
-    out = [f"{lines[0]}; replicated {k}x{k}x{k} by bench/replicate_data.py", "",
-           f"{n * k**3} atoms", "1 atom types", ""]
-    out += [f"0 {k * length[a]!r} {'xyz'[a]}lo {'xyz'[a]}hi" for a in range(3)]
+    copies = [(i, j, l) for i in range(k[0]) for j in range(k[1]) for l in range(k[2])]
+    out = [f"{lines[0]}; replicated {k[0]}x{k[1]}x{k[2]} by bench/replicate_data.py", "",
+           f"{n * len(copies)} atoms", "1 atom types", ""]
+    out += [f"0 {k[a] * length[a]!r} {'xyz'[a]}lo {'xyz'[a]}hi" for a in range(3)]
     out += ["0 0 0 xy xz yz", "", "Atoms # sphere", ""]
-    copies = [(i, j, l) for i in range(k) for j in range(k) for l in range(k)]
     for c, shift in enumerate(copies):
         for w in atoms:
             r = [float(w[4 + a]) + shift[a] * length[a] for a in range(3)]
