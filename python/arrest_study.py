@@ -138,33 +138,38 @@ def transition_table(e):
 def criterion_grid(histories):
     """Each setting against one reference stop per run: where the strain came within
     REFERENCE_TOLERANCE of its value at the end of the run (t_max), for runs whose strain moved
-    less than that over their last REFERENCE_QUIET tau0 (stopped by then)."""
+    less than that over their last REFERENCE_QUIET tau0 (stopped by then). One block of rows per
+    friction and one for all runs together (mu_s = "all")."""
     for h in histories:
         t, integral = h["t"], h["integral"]
         h["t_ref"] = plateau_start(t, integral, len(t) - 1, REFERENCE_TOLERANCE)
         h["stopped"] = h["t_ref"] <= t[-1] - REFERENCE_QUIET
+    groups = [("all", histories)] + [
+        (f"{mu:g}", [h for h in histories if h["mu_s"] == mu])
+        for mu in sorted({h["mu_s"] for h in histories})]
     rows = []
-    for window in WINDOWS:
-        for threshold in THRESHOLDS:
-            arrested, false, delays = 0, 0, []
-            for h in histories:
-                t, integral = h["t"], h["integral"]
-                t_a, k = net_arrest_time(t, integral, window, threshold)
-                if t_a is None:
-                    continue
-                arrested += 1
-                later, _ = shear_of(integral[k:] - integral[k])
-                if later.max() > FALSE_ARREST_STRAIN:
-                    false += 1
-                    continue
-                if h["stopped"]:
-                    delays.append(t_a - h["t_ref"])
-            stopped = sum(h["stopped"] for h in histories)
-            rows.append({"window": window, "threshold": threshold, "runs": len(histories),
-                         "stopped_by_t_max": stopped, "arrested": arrested,
-                         "false_arrests": false,
-                         "delay_median": float(np.median(delays)) if delays else math.nan,
-                         "delay_max": float(np.max(delays)) if delays else math.nan})
+    for label, group in groups:
+        for window in WINDOWS:
+            for threshold in THRESHOLDS:
+                arrested, false, delays = 0, 0, []
+                for h in group:
+                    t, integral = h["t"], h["integral"]
+                    t_a, k = net_arrest_time(t, integral, window, threshold)
+                    if t_a is None:
+                        continue
+                    arrested += 1
+                    later, _ = shear_of(integral[k:] - integral[k])
+                    if later.max() > FALSE_ARREST_STRAIN:
+                        false += 1
+                        continue
+                    if h["stopped"]:
+                        delays.append(t_a - h["t_ref"])
+                rows.append({"mu_s": label, "window": window, "threshold": threshold,
+                             "runs": len(group),
+                             "stopped_by_t_max": sum(h["stopped"] for h in group),
+                             "arrested": arrested, "false_arrests": false,
+                             "delay_median": float(np.median(delays)) if delays else math.nan,
+                             "delay_max": float(np.max(delays)) if delays else math.nan})
     return pd.DataFrame(rows)
 
 
@@ -248,7 +253,7 @@ def main():
     histories = []
     for _, r in e.iterrows():
         t, integral = strain_history(pd.read_csv(os.path.join(r["path"], "timeseries.csv")))
-        histories.append({"t": t, "integral": integral})
+        histories.append({"t": t, "integral": integral, "mu_s": float(r["mu_s"])})
     table = transition_table(e)
     grid = criterion_grid(histories)
     modes = residual_modes(e)
