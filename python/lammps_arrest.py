@@ -136,14 +136,14 @@ def analyse_run(args):
     time = lambda row: (row[0] + 1) * args.dt
     t_stop = None
     if k is not None:
-        # The strain up to t_c, as flowarrest integrates it (its plateau tolerance: the
-        # net-strain criterion's threshold 1e-8 times its window 2000).
+        # The strain up to t_c, as flowarrest integrates it, and its arrest.plateau_tolerance
+        # (2e-5, the default).
         times, integral = [time(with_setup[0])], [np.zeros((3, 3))]
         for before, after in zip(with_setup[: k + 1], with_setup[1 : k + 2]):
             interval = (after[0] - before[0]) * args.dt
             integral.append(integral[-1] + velocity_gradient(before[1:7], after[1:7], interval) * interval)
             times.append(time(after))
-        t_stop = plateau_start(times, integral, 1e-8 * 2000.0)
+        t_stop = plateau_start(times, integral, 2e-5)
     lx, ly, lz = at[1], at[2], at[3]
     pressure = symmetric(at[7:13])
     p = np.trace(pressure) / 3.0

@@ -211,13 +211,20 @@ const std::vector<Key>& table() {
        F64{[](RunConfig& c) { return &c.arrest.window; }}, Range{0, inf, true, true}},
       {"arrest.net_threshold", "1/tau0",
        "net-strain criterion: arrested once the net shear rate and |net volumetric rate| of a "
-       "window are both below this; the back-dated arrest time t_stop is where the strain came "
-       "within net_threshold * window of its final value",
+       "window are both below this",
        F64{[](RunConfig& c) { return &c.arrest.net_threshold; }}, Range{0, inf, true, true}},
       {"arrest.flow_threshold", "1/tau0",
        "a run that ends unarrested is flowing if the net shear rate of its last window is at "
        "least this, undecided (creeping too slowly to tell) if below",
        F64{[](RunConfig& c) { return &c.arrest.flow_threshold; }}, Range{0, inf, true, true}},
+      {"arrest.plateau_tolerance",
+       "-",
+       "the back-dated arrest time t_stop is the start of the final strain plateau: from there "
+       "the strain (shear and volume) stays within this of its value when arrest was confirmed",
+       F64{[](RunConfig& c) { return &c.arrest.plateau_tolerance; }},
+       Range{0, inf, true, true},
+       {},
+       true},
       {"arrest.threshold", "1/tau0",
        "the paper's criterion: t_c is the end of the first output interval with mean gamma_dot "
        "below this",

@@ -83,10 +83,14 @@ struct RunConfig {
     std::string criterion = "net_strain";
     double threshold = 1e-9;  // the paper's criterion: gamma_dot of an output interval
     double hold_time = 200.0;
-    // Defaults from the study in docs/arrest.md.
-    double window = 2000.0;
+    // Defaults from the study in docs/arrest.md (window: 2000 until 2026-12-17; 1000 finds the
+    // same arrests in half the delay, with no false arrest in the study's runs).
+    double window = 1000.0;
     double net_threshold = 1e-8;
     double flow_threshold = 1e-6;
+    // The back-dating's strain tolerance: 2e-5, what net_threshold * window was until the window
+    // became 1000, so that t_stop means what it meant in every earlier run.
+    double plateau_tolerance = 2e-5;
   } arrest;
   struct Measure {
     std::uint64_t rattler_min_contacts = 4;

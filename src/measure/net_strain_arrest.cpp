@@ -34,6 +34,10 @@ void validate(const NetStrainSpec& s) {
         "arrest.flow_threshold", fmt::format("{}", s.flow_threshold),
         fmt::format("must be finite and at least arrest.net_threshold ({})", s.threshold));
   }
+  if (!(s.plateau_tolerance > 0.0) || !std::isfinite(s.plateau_tolerance)) {
+    throw InputError("arrest.plateau_tolerance", fmt::format("{}", s.plateau_tolerance),
+                     "must be positive and finite");
+  }
 }
 
 void observe(NetStrainState& state, const NetStrainSpec& spec, const StrainSample& sample) {

@@ -23,11 +23,13 @@
 namespace flowarrest {
 
 struct NetStrainSpec {
-  double window = 2000.0;        // tau0
+  double window = 1000.0;        // tau0
   double threshold = 1e-8;       // net rates below this (1/tau0): arrested
   double flow_threshold = 1e-6;  // a run that ends with a window at or above this: flowing
-  // The strain tolerance of the back-dating: the net strain the criterion allows in a window.
-  double plateau_tolerance() const { return threshold * window; }
+  // The strain tolerance of the back-dating (plateau_start): a quantity of its own rather than
+  // the net strain the criterion allows in a window (threshold * window), so that the window can
+  // change without changing what t_stop means.
+  double plateau_tolerance = 2e-5;
 };
 
 // The cell's net rate of deformation over [t_start, t_end]: gamma_dot and tr(D) of the mean

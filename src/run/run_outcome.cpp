@@ -21,7 +21,7 @@ const char* to_string(RunOutcome outcome) {
 }
 
 NetStrainSpec net_strain_spec(const RunConfig::Arrest& a) {
-  return NetStrainSpec{a.window, a.net_threshold, a.flow_threshold};
+  return NetStrainSpec{a.window, a.net_threshold, a.flow_threshold, a.plateau_tolerance};
 }
 
 bool arrest_confirmed(const RunConfig::Arrest& a, const ArrestStatus& paper,

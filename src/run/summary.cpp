@@ -149,13 +149,13 @@ nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const Ti
   std::optional<double> t_stop;
   if (t_decided) {
     const StrainHistory h = strain_history(ts, *t_decided);
-    t_stop = plateau_start(h.t, h.integral, net_spec.plateau_tolerance());
+    t_stop = plateau_start(h.t, h.integral, net_spec.plateau_tolerance);
   }
   arrest["t_stop"] = optional_number(t_stop);
   arrest["window"] = net_spec.window;
   arrest["net_threshold"] = net_spec.threshold;
   arrest["flow_threshold"] = net_spec.flow_threshold;
-  arrest["plateau_tolerance"] = net_spec.plateau_tolerance();
+  arrest["plateau_tolerance"] = net_spec.plateau_tolerance;
   if (net.last_window) {
     arrest["net_window"] = {net.last_window->t_start, net.last_window->t_end};
     arrest["net_shear_rate"] = net.last_window->shear_rate;

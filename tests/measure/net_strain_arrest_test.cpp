@@ -57,7 +57,7 @@ std::function<double(double)> ramp_then_ringing(double rate, double t0, double a
 }
 
 TEST(NetStrainArrest, RampThenSteadyRingingArrestsOneWindowAfterTheStop) {
-  const NetStrainSpec spec;  // window 2000, threshold 1e-8
+  const NetStrainSpec spec;  // window 1000, threshold 1e-8, plateau tolerance 2e-5
   const double t0 = 5000.0;
   const History h = sample(12000.0, ramp_then_ringing(1e-4, t0, 4e-6, INFINITY));
   const NetStrainState s = feed(h, spec);
@@ -74,7 +74,7 @@ TEST(NetStrainArrest, RampThenSteadyRingingArrestsOneWindowAfterTheStop) {
   std::vector<double> t(h.t.begin(), h.t.begin() + static_cast<std::ptrdiff_t>(*s.t_arrest) + 1);
   std::vector<Mat3> in(h.integral.begin(),
                        h.integral.begin() + static_cast<std::ptrdiff_t>(t.size()));
-  const auto t_stop = plateau_start(t, in, spec.plateau_tolerance());
+  const auto t_stop = plateau_start(t, in, spec.plateau_tolerance);
   ASSERT_TRUE(t_stop.has_value());
   EXPECT_NEAR(*t_stop, t0, sample_interval);
 }
@@ -101,17 +101,18 @@ TEST(NetStrainArrest, DecayingRingingBackDatesToTheStop) {
   const NetStrainSpec spec;
   const NetStrainState s = feed(h, spec);
   ASSERT_TRUE(s.arrested());
-  // A window may reach back into the ramp (gamma rate 1e-5) by up to tolerance / 1e-5 = 2 tau0.
-  EXPECT_GE(*s.t_arrest, t0 + spec.window - spec.plateau_tolerance() / 1e-5 - sample_interval);
+  // A window may reach back into the ramp (gamma rate 1e-5) by up to the net strain it allows
+  // (threshold * window) / 1e-5 = 1 tau0.
+  EXPECT_GE(*s.t_arrest, t0 + spec.window - spec.threshold * spec.window / 1e-5 - sample_interval);
   EXPECT_LE(*s.t_arrest, t0 + spec.window + sample_interval);
   const auto n = static_cast<std::ptrdiff_t>(*s.t_arrest) + 1;
   const std::vector<double> t(h.t.begin(), h.t.begin() + n);
   const std::vector<Mat3> in(h.integral.begin(), h.integral.begin() + n);
-  const auto t_stop = plateau_start(t, in, spec.plateau_tolerance());
+  const auto t_stop = plateau_start(t, in, spec.plateau_tolerance);
   ASSERT_TRUE(t_stop.has_value());
   // The ringing starts at 3e-5 (gamma 1.5e-5, within the tolerance 2e-5 of the final strain):
   // the plateau begins where the ramp's strain comes within the tolerance of it, at the stop.
-  EXPECT_NEAR(*t_stop, t0, 2.0 * spec.plateau_tolerance() / 2e-5 + sample_interval);
+  EXPECT_NEAR(*t_stop, t0, 2.0 * spec.plateau_tolerance / 2e-5 + sample_interval);
   EXPECT_LT(*t_stop, *s.t_arrest - 0.9 * spec.window);
 }
 
@@ -151,7 +152,8 @@ TEST(NetStrainArrest, CompactionWithoutShearIsNotArrest) {
 }
 
 TEST(NetStrainArrest, ShorterThanOneWindowIsUndecided) {
-  const NetStrainState s = feed(sample(1500.0, [](double) { return 0.0; }), {});
+  const NetStrainSpec spec;
+  const NetStrainState s = feed(sample(0.75 * spec.window, [](double) { return 0.0; }), spec);
   EXPECT_FALSE(s.arrested());
   EXPECT_FALSE(s.last_window.has_value());
   EXPECT_EQ(classify_run(RunConfig::Arrest{}, ArrestStatus{}, s).outcome, RunOutcome::undecided);
@@ -196,6 +198,8 @@ TEST(NetStrainArrest, RejectsBadInput) {
   EXPECT_THROW(observe(s, {}, {1.0, Mat3::Zero()}), InputError);
   EXPECT_THROW(validate(NetStrainSpec{0.0, 1e-8, 1e-6}), InputError);
   EXPECT_THROW(validate(NetStrainSpec{2000.0, 1e-6, 1e-8}), InputError);
+  EXPECT_THROW(validate(NetStrainSpec{1000.0, 1e-8, 1e-6, 0.0}), InputError);
+  EXPECT_THROW(validate(NetStrainSpec{1000.0, 1e-8, 1e-6, INFINITY}), InputError);
   EXPECT_NO_THROW(validate(NetStrainSpec{}));
   EXPECT_FALSE(plateau_start({}, {}, 1e-5).has_value());
   const std::vector<double> t = {0.0, 1.0};
