@@ -16,7 +16,7 @@ namespace {
 
 // Peak resident memory ("Maximum resident set size" of /usr/bin/time -v, KiB) of `flowarrest
 // run ... --stop-at-step 20` (so with a snapshot at the start and a checkpoint at the stop),
-// Release build of f5a2b99, measured in session 5 on the 2-core development machine:
+// Release build of commit f5a2b99, measured on the 2-core development machine:
 //
 //   state                                  n = 1e4     1e5        1e6
 //   random gas, phi = 0.05                 14364       97220      748348   (8 s)
