@@ -36,6 +36,8 @@ def main(argv):
     if None in length or not atoms:
         sys.exit(f"replicate_data.py: {source}: no box or no atoms")
     n = len(atoms)
+    # Each copy's ids follow the previous copy's largest (ids need not be 1 ... n).
+    id_step = max(int(w[0]) for w in atoms)
     copies = [(i, j, l) for i in range(k[0]) for j in range(k[1]) for l in range(k[2])]
     out = [f"{lines[0]}; replicated {k[0]}x{k[1]}x{k[2]} by bench/replicate_data.py", "",
            f"{n * len(copies)} atoms", "1 atom types", ""]
@@ -44,12 +46,12 @@ def main(argv):
     for c, shift in enumerate(copies):
         for w in atoms:
             r = [float(w[4 + a]) + shift[a] * length[a] for a in range(3)]
-            out.append(" ".join([str(int(w[0]) + c * n), w[1], w[2], w[3]] + [repr(x) for x in r] +
+            out.append(" ".join([str(int(w[0]) + c * id_step), w[1], w[2], w[3]] + [repr(x) for x in r] +
                                 ["0", "0", "0"]))
     out += ["", "Velocities", ""]
     for c in range(len(copies)):
         for w in velocities:
-            out.append(" ".join([str(int(w[0]) + c * n)] + w[1:7]))
+            out.append(" ".join([str(int(w[0]) + c * id_step)] + w[1:7]))
     temporary = f"{target}.tmp.{os.getpid()}"
     with open(temporary, "w") as f:
         f.write("\n".join(out) + "\n")
