@@ -48,7 +48,8 @@ def main(argv):
             r = [float(w[4 + a]) + shift[a] * length[a] for a in range(3)]
             out.append(" ".join([str(int(w[0]) + c * id_step), w[1], w[2], w[3]] + [repr(x) for x in r] +
                                 ["0", "0", "0"]))
-    out += ["", "Velocities", ""]
+    if velocities:
+        out += ["", "Velocities", ""]
     for c in range(len(copies)):
         for w in velocities:
             out.append(" ".join([str(int(w[0]) + c * id_step)] + w[1:7]))

@@ -67,11 +67,18 @@ row() { printf '%-24s %11s %7s %6s  %s' "$@"; }
 # The inputs of past findings (fuzz/findings/<target>/, all fixed) first: each must pass, so a
 # reader that breaks again fails here whatever the random search finds.
 for t in "${targets[@]}"; do
-  [[ -d "$root/fuzz/findings/$t" ]] || continue
-  log="$build/fuzz-runs/replay_$t.log"
-  mkdir -p "$build/fuzz-runs"
-  if "$build/fuzz/fuzz_$t" "$root/fuzz/findings/$t"/* </dev/null >"$log" 2>&1; then
-    echo "== fuzz_$t: the $(find "$root/fuzz/findings/$t" -type f | wc -l) inputs of past findings pass"
+  inputs=()
+  if [[ -d "$root/fuzz/findings/$t" ]]; then
+    mapfile -t inputs < <(find "$root/fuzz/findings/$t" -maxdepth 1 -type f | sort)
+  fi
+  [[ ${#inputs[@]} -gt 0 ]] || continue
+  replay="$build/fuzz-runs/replay_$t"
+  rm -rf "$replay"
+  mkdir -p "$replay"
+  log="$replay/replay.log"
+  if (cd "$replay" && "$build/fuzz/fuzz_$t" -timeout=10 -rss_limit_mb=2048 \
+        -artifact_prefix="$replay/" "${inputs[@]}" </dev/null >"$log" 2>&1); then
+    echo "== fuzz_$t: the ${#inputs[@]} inputs of past findings pass"
   else
     found_any=1
     echo "== fuzz_$t: an input of a past finding FAILS again (log: $log)"

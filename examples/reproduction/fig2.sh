@@ -10,11 +10,17 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../.." && pwd)
-jobs=() large=0
-while [[ ${1:-} == -j || ${1:-} == --n10000 ]]; do
-  if [[ $1 == -j ]]; then jobs=(-j "$2"); shift 2; else large=1; shift; fi
+usage="usage: examples/reproduction/fig2.sh [-j K] [--n10000] [RUNS_DIR]"
+jobs=() large=0 out=
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    -j) [[ $# -ge 2 ]] || { echo "$usage" >&2; exit 2; }; jobs=(-j "$2"); shift 2 ;;
+    --n10000) large=1; shift ;;
+    -*) echo "fig2.sh: unknown option '$1'; $usage" >&2; exit 2 ;;
+    *) [[ -z $out ]] || { echo "fig2.sh: one RUNS_DIR only; $usage" >&2; exit 2; }; out=$1; shift ;;
+  esac
 done
-out=${1:-$repo/studies/reproduction}
+out=${out:-$repo/studies/reproduction}
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
 for mu in 1 0.001; do
   "$fa" ensemble "$here/fig2_mu$mu.toml" --out "$out/fig2_mu$mu" "${jobs[@]}"

@@ -21,13 +21,14 @@ ATOMS = [  # id type diameter density x y z
 LENGTHS = (2.0, 2.5, 3.0)
 
 
-def write_source(path):
+def write_source(path, with_velocities=True):
     lines = ["a test packing", "", f"{len(ATOMS)} atoms", "1 atom types", ""]
     lines += [f"0 {LENGTHS[a]} {'xyz'[a]}lo {'xyz'[a]}hi" for a in range(3)]
     lines += ["0 0 0 xy xz yz", "", "Atoms # sphere", ""]
     lines += [" ".join(str(v) for v in atom) + " 0 0 0" for atom in ATOMS]
-    lines += ["", "Velocities", ""]
-    lines += [f"{atom[0]} {atom[0] * 0.1} 0.2 0.3 0.4 0.5 {atom[0] * 0.01}" for atom in ATOMS]
+    if with_velocities:
+        lines += ["", "Velocities", ""]
+        lines += [f"{atom[0]} {atom[0] * 0.1} 0.2 0.3 0.4 0.5 {atom[0] * 0.01}" for atom in ATOMS]
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
 
@@ -87,6 +88,16 @@ class ReplicateData(unittest.TestCase):
         box, atoms, _ = self.replicate(2)
         self.assertEqual(len(atoms), 8 * len(ATOMS))
         self.assertAlmostEqual(box["z"], 2 * LENGTHS[2])
+
+    def test_a_file_without_velocities_gets_no_velocities_section(self):
+        with tempfile.TemporaryDirectory() as d:
+            source, target = os.path.join(d, "in.data"), os.path.join(d, "out.data")
+            write_source(source, with_velocities=False)
+            run = subprocess.run([sys.executable, SCRIPT, source, target],
+                                 capture_output=True, text=True)
+            self.assertEqual(run.returncode, 0, run.stderr)
+            self.assertNotIn("Velocities", open(target).read())
+            self.assertEqual(len(read(target)[1]), 8 * len(ATOMS))
 
     def test_bad_counts_are_refused(self):
         with tempfile.TemporaryDirectory() as d:

@@ -84,7 +84,7 @@ struct RunConfig {
     double threshold = 1e-9;  // the paper's criterion: gamma_dot of an output interval
     double hold_time = 200.0;
     // Defaults from the study in docs/arrest.md (window: 2000 until 2026-12-17; 1000 finds the
-    // same arrests in half the delay, with no false arrest in the study's runs).
+    // same arrests and two more, in half the delay, with no false arrest in the study's runs).
     double window = 1000.0;
     double net_threshold = 1e-8;
     double flow_threshold = 1e-6;

@@ -56,7 +56,8 @@ struct NetStrainState {
   bool arrested() const { return t_arrest.has_value(); }
 };
 
-// Throws InputError naming the field unless window > 0 and 0 < threshold <= flow_threshold.
+// Throws InputError naming the field unless window > 0, 0 < threshold <= flow_threshold and
+// plateau_tolerance > 0 (all finite).
 void validate(const NetStrainSpec& spec);
 
 // The next sample, in time order (throws InputError unless t increases). Once a full window lies

@@ -62,7 +62,7 @@ TEST(NetStrainArrest, RampThenSteadyRingingArrestsOneWindowAfterTheStop) {
   const History h = sample(12000.0, ramp_then_ringing(1e-4, t0, 4e-6, INFINITY));
   const NetStrainState s = feed(h, spec);
   ASSERT_TRUE(s.arrested());
-  // The first window lying (within the ramp's last 0.4 tau0, whose strain is under the
+  // The first window lying (within the ramp's last 0.2 tau0, whose strain is under the
   // threshold's share) behind the stop: t0 + W, to the sample.
   EXPECT_NEAR(*s.t_arrest, t0 + spec.window, sample_interval);
   ASSERT_TRUE(s.last_window.has_value());

@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
 # One trajectory in both engines (docs/reproduction.md "LAMMPS beside it"): from the state of a
 # LAMMPS data file (e.g. a run's final.data), flowarrest and LAMMPS run the paper's set-up at
-# mu_s = 1, tau_a/p_a = 0.351 (or --mu-s MU --tau-ratio R) for T tau0 with the same cell mass
-# (flowarrest's omega_g set to
-# LAMMPS' W = (N + 1) Pdamp^2; --default-mass keeps physics.md's W = N / omega_g^2), and the
-# cells are compared every 0.5 tau0: how far apart they are, and when round-off has grown into
-# the chaos of the flow.
+# mu_s = 1, tau_a/p_a = 0.351 (or --mu-s MU --tau-ratio R, non-negative numbers) for T tau0 with
+# the same cell mass (flowarrest's omega_g set to LAMMPS' W = (N + 1) Pdamp^2; --default-mass
+# keeps physics.md's W = N / omega_g^2), and the cells are compared every 0.5 tau0: how far apart
+# they are, and when round-off has grown into the chaos of the flow.
 # Usage: examples/reproduction/lammps/diverge.sh [--default-mass] [--mu-s MU] [--tau-ratio R]
 #   STATE.data [T]  (default T 300)
 set -euo pipefail
@@ -13,16 +12,21 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../../.." && pwd)
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
 lmp=${LMP:-lmp}
+usage="usage: diverge.sh [--default-mass] [--mu-s MU] [--tau-ratio R] STATE.data [T]"
+number() { [[ $2 =~ ^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$ ]] || { echo "diverge.sh: $1 must be a number, got '$2'; $usage" >&2; exit 2; }; }
 matched=1 mu=1 ratio=0.351
 while [[ ${1:-} == --* ]]; do
   case $1 in
     --default-mass) matched=0; shift ;;
-    --mu-s) mu=$2; shift 2 ;;
-    --tau-ratio) ratio=$2; shift 2 ;;
-    *) echo "diverge.sh: unknown option '$1'" >&2; exit 2 ;;
+    --mu-s | --tau-ratio)
+      [[ $# -ge 2 ]] || { echo "diverge.sh: $1 needs a value; $usage" >&2; exit 2; }
+      number "$1" "$2"
+      if [[ $1 == --mu-s ]]; then mu=$2; else ratio=$2; fi
+      shift 2 ;;
+    *) echo "diverge.sh: unknown option '$1'; $usage" >&2; exit 2 ;;
   esac
 done
-[[ -n ${1:-} ]] || { echo "usage: diverge.sh [--default-mass] [--mu-s MU] [--tau-ratio R] STATE.data [T]" >&2; exit 2; }
+[[ -n ${1:-} ]] || { echo "$usage" >&2; exit 2; }
 state=$(realpath "$1")
 t_max=${2:-300}
 work=$(mktemp -d)
