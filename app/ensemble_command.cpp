@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "core/errors.hpp"
+#include "exit_status.hpp"
 #include "io/atomic_file.hpp"
 #include "python_script.hpp"
 #include "run/ensemble.hpp"
@@ -23,9 +24,6 @@
 namespace flowarrest::app {
 namespace {
 namespace fs = std::filesystem;
-
-constexpr int exit_stopped = 75;
-constexpr int exit_failed_runs = 1;
 
 struct EnsembleCommandOptions {
   std::string sweep;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "exit_status.hpp"
 #include "io/config.hpp"
 #include "progress.hpp"
 #include "run/checkpoint.hpp"
@@ -22,11 +23,6 @@
 
 namespace flowarrest::app {
 namespace {
-
-// Exit status after a checkpoint and a stop that was asked for (EX_TEMPFAIL: try again).
-constexpr int exit_stopped = 75;
-// Exit status of a run that a health check stopped (run/health_check.hpp).
-constexpr int exit_failed = 3;
 
 struct ExecuteOptions {
   bool quiet = false;

@@ -10,9 +10,6 @@
 namespace flowarrest {
 namespace {
 
-// Interval ends and hold times are matched within this fraction of their length.
-constexpr double time_tolerance = 1e-9;
-
 std::string number(double x) {
   return fmt::format("{}", x);
 }
@@ -32,7 +29,7 @@ void check_increasing(double t, double t_last) {
 // Whether t closes the interval that ends at grid_start + k interval; if so, advances the grid
 // (restarting it at t if t is past the next nominal end too).
 bool closes(double t, double interval, double& grid_start, std::int64_t& k) {
-  const double tolerance = time_tolerance * interval;
+  const double tolerance = relative_time_tolerance * interval;
   if (t < grid_start + static_cast<double>(k) * interval - tolerance) return false;
   ++k;
   if (t >= grid_start + static_cast<double>(k) * interval - tolerance) {
@@ -120,7 +117,8 @@ const ArrestStatus& ArrestDetector::observe(const IntervalMean& interval) {
       status_.t_c.reset();
       status_.crossing.reset();
     } else {
-      const double tolerance = time_tolerance * (hold_time_ + (interval.t_end - interval.t_start));
+      const double tolerance =
+          relative_time_tolerance * (hold_time_ + (interval.t_end - interval.t_start));
       if (interval.t_end >= *status_.t_c + hold_time_ - tolerance) {
         status_.outcome = ArrestOutcome::arrested;
       }

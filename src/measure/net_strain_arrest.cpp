@@ -10,9 +10,6 @@
 namespace flowarrest {
 namespace {
 
-// Window ends are matched within this fraction of the window (round-off in the sample times).
-constexpr double time_tolerance = 1e-9;
-
 // How far the strain sym(a) is from sym(b), in shear and in volume: the larger of the two.
 double strain_distance(const Mat3& a, const Mat3& b) {
   const Mat3 d = a - b;
@@ -47,7 +44,7 @@ void observe(NetStrainState& state, const NetStrainSpec& spec, const StrainSampl
   }
   if (state.arrested()) return;
   state.samples.push_back(sample);
-  const double window_start = sample.t - spec.window * (1.0 - time_tolerance);
+  const double window_start = sample.t - spec.window * (1.0 - relative_time_tolerance);
   // Keep the latest sample at or before the window's start, as its base.
   while (state.samples.size() > 2 && state.samples[1].t <= window_start) {
     state.samples.pop_front();

@@ -12,6 +12,11 @@
 
 namespace flowarrest {
 
+// Output times are sums of steps, so two times meant to be equal (an interval's end, a window's
+// start) differ by round-off: the arrest criteria match them within this fraction of the span
+// compared.
+inline constexpr double relative_time_tolerance = 1e-9;
+
 struct StrainRate {
   Mat3 velocity_gradient = Mat3::Zero();  // L
   Mat3 strain_rate = Mat3::Zero();        // D = sym(L)

@@ -19,6 +19,7 @@
 #include "io/atomic_file.hpp"
 #include "run/checkpoint.hpp"
 #include "run/run_directory.hpp"
+#include "run/run_files.hpp"
 #include "run/run_job.hpp"
 
 namespace flowarrest {
@@ -55,16 +56,12 @@ class FileLock {
   int fd_ = -1;
 };
 
-std::string join(const std::string& dir, const std::string& name) {
-  return (fs::path(dir) / name).string();
-}
-
 std::string claim_path(const std::string& dir, const RunSpec& run) {
   std::string flat = run.name;
   for (char& c : flat) {
     if (c == '/') c = '+';
   }
-  return join(join(dir, ".claims"), flat + ".lock");
+  return file_in(file_in(dir, ".claims"), flat + ".lock");
 }
 
 enum class RunState { pending, started, finished, failed };
@@ -86,12 +83,12 @@ std::string read_text(const std::string& path) {
 RunRecord inspect(const std::string& path) {
   RunRecord r;
   std::error_code ec;
-  if (fs::exists(join(path, "error.txt"), ec)) {
+  if (fs::exists(file_in(path, "error.txt"), ec)) {
     r.state = RunState::failed;
-    r.error = read_text(join(path, "error.txt"));
+    r.error = read_text(file_in(path, "error.txt"));
     return r;
   }
-  const std::string summary = join(path, "summary.json");
+  const std::string summary = file_in(path, "summary.json");
   if (fs::exists(summary, ec)) {
     try {
       r.summary = nlohmann::json::parse(read_text(summary));
@@ -204,7 +201,8 @@ std::vector<std::string> row_of(const RunSpec& run, const RunRecord& r) {
 void write_error(const std::string& path, const std::string& what) {
   std::error_code ec;
   fs::create_directories(path, ec);
-  write_file_atomically(join(path, "error.txt"), [&](std::ostream& out) { out << what << "\n"; });
+  write_file_atomically(file_in(path, "error.txt"),
+                        [&](std::ostream& out) { out << what << "\n"; });
 }
 
 }  // namespace
@@ -238,13 +236,13 @@ const std::vector<std::string>& ensemble_columns() {
 }
 
 EnsembleCounts write_ensemble_csv(const Sweep& sweep, const std::string& dir) {
-  FileLock lock(join(dir, ".ensemble.lock"), /*try_only=*/false);
+  FileLock lock(file_in(dir, ".ensemble.lock"), /*try_only=*/false);
   EnsembleCounts counts;
   std::string text;
   for (const std::string& c : ensemble_columns()) text += (text.empty() ? "" : ",") + c;
   text += "\n";
   for (const RunSpec& run : sweep.runs) {
-    const RunRecord record = inspect(join(dir, run.name));
+    const RunRecord record = inspect(file_in(dir, run.name));
     ++(record.state == RunState::finished ? counts.finished
        : record.state == RunState::failed ? counts.failed
                                           : counts.remaining);
@@ -255,14 +253,14 @@ EnsembleCounts write_ensemble_csv(const Sweep& sweep, const std::string& dir) {
     }
     text += "\n";
   }
-  write_file_atomically(join(dir, "ensemble.csv"), [&](std::ostream& out) { out << text; });
+  write_file_atomically(file_in(dir, "ensemble.csv"), [&](std::ostream& out) { out << text; });
   return counts;
 }
 
 EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue& queue,
                            const EnsembleOptions& options,
                            const std::function<bool()>& stop_requested, const EnsembleLog& log) {
-  fs::create_directories(join(dir, ".claims"));
+  fs::create_directories(file_in(dir, ".claims"));
   write_ensemble_csv(sweep, dir);
   EnsembleTally tally;
   std::mutex mutex;  // guards tally, the log and the timing below
@@ -272,7 +270,7 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
 
   const StopRequest stop_run = [&](const Protocol&) { return stop_requested && stop_requested(); };
   const auto process = [&](const RunSpec& run) {
-    const std::string path = join(dir, run.name);
+    const std::string path = file_in(dir, run.name);
     RunRecord before = inspect(path);
     const auto skip = [&] {
       std::lock_guard<std::mutex> guard(mutex);
@@ -290,7 +288,7 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
       return skip();
     }
     std::error_code ec;
-    if (before.state == RunState::failed) fs::remove(join(path, "error.txt"), ec);
+    if (before.state == RunState::failed) fs::remove(file_in(path, "error.txt"), ec);
 
     {
       std::lock_guard<std::mutex> guard(mutex);

@@ -15,14 +15,6 @@
 namespace flowarrest {
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string join(const std::string& dir, const std::string& name) {
-  return (fs::path(dir) / name).string();
-}
-
-}  // namespace
-
 void RunDirectory::check_new(const std::string& path, bool overwrite) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return;
@@ -43,7 +35,7 @@ void RunDirectory::check_new(const std::string& path, bool overwrite) {
   // A run killed before its first checkpoint (in its first fraction of a second) has no result
   // and cannot be resumed: starting it afresh loses nothing, so it needs no --force. One that
   // wrote a summary (it failed before its first checkpoint) keeps that record unless --force.
-  const bool has_summary = fs::exists(join(path, "summary.json"), ec);
+  const bool has_summary = fs::exists(file_in(path, "summary.json"), ec);
   if (overwrite || (!has_checkpoint && !has_summary)) return;
   if (has_checkpoint) {
     throw InputError("--out", path,
@@ -68,11 +60,11 @@ RunDirectory RunDirectory::create(const std::string& path, const RunConfig& conf
   fs::create_directories(fs::path(path) / "snapshots");
   write_run_marker(path);
   write_config(path, config);
-  return RunDirectory(path, TimeSeriesWriter::create(join(path, "timeseries.csv")));
+  return RunDirectory(path, TimeSeriesWriter::create(file_in(path, "timeseries.csv")));
 }
 
 void RunDirectory::write_config(const std::string& path, const RunConfig& config) {
-  write_file_atomically(join(path, "config.toml"), [&](std::ostream& out) {
+  write_file_atomically(file_in(path, "config.toml"), [&](std::ostream& out) {
     out << "# flowarrest " << flowarrest_version() << ": the full configuration of this run\n"
         << to_toml(config);
   });
@@ -85,11 +77,11 @@ RunDirectory RunDirectory::reopen(const std::string& path, std::uint64_t timeser
   // A run of a version before the marker: resuming it shows that it is one.
   if (!has_run_marker(path)) write_run_marker(path);
   return RunDirectory(path,
-                      TimeSeriesWriter::resume(join(path, "timeseries.csv"), timeseries_bytes));
+                      TimeSeriesWriter::resume(file_in(path, "timeseries.csv"), timeseries_bytes));
 }
 
 std::string RunDirectory::checkpoint_path(const std::string& path) {
-  return join(path, "checkpoint.bin");
+  return file_in(path, "checkpoint.bin");
 }
 
 void RunDirectory::on_row(const Protocol&, const Row& row) {
@@ -99,10 +91,10 @@ void RunDirectory::on_row(const Protocol&, const Row& row) {
 void RunDirectory::on_snapshot(Protocol& protocol) {
   const State& s = protocol.simulation().state();
   const std::string step = fmt::format("{:010d}", s.step);
-  write_particle_dump(join(path_, "snapshots/particles." + step + ".dump"), s.step, s.box,
+  write_particle_dump(file_in(path_, "snapshots/particles." + step + ".dump"), s.step, s.box,
                       s.particles);
   if (protocol.config().output.contacts) {
-    write_contact_dump(join(path_, "snapshots/contacts." + step + ".dump"), s.step, s.box,
+    write_contact_dump(file_in(path_, "snapshots/contacts." + step + ".dump"), s.step, s.box,
                        s.particles, protocol.contact_network());
   }
 }
@@ -117,20 +109,20 @@ RunDirectory::Report RunDirectory::finish(const Protocol& protocol, StopReason r
   // No final state of a run stopped on request (it goes on) or gone numerically wrong.
   if (reason != StopReason::interrupted && reason != StopReason::failed) {
     const State& s = protocol.simulation().state();
-    write_lammps_data(join(path_, "final.data"), s.box, s.particles,
+    write_lammps_data(file_in(path_, "final.data"), s.box, s.particles,
                       fmt::format("flowarrest final state, step {}", s.step));
   }
-  Report report{run_summary(protocol, reason, read_timeseries(join(path_, "timeseries.csv"))),
+  Report report{run_summary(protocol, reason, read_timeseries(file_in(path_, "timeseries.csv"))),
                 run_performance(protocol)};
-  write_file_atomically(join(path_, "performance.json"),
+  write_file_atomically(file_in(path_, "performance.json"),
                         [&](std::ostream& out) { out << report.performance.dump(2) << "\n"; });
-  write_file_atomically(join(path_, "summary.json"),
+  write_file_atomically(file_in(path_, "summary.json"),
                         [&](std::ostream& out) { out << report.summary.dump(2) << "\n"; });
   return report;
 }
 
 std::optional<nlohmann::json> RunDirectory::read_finished_summary(const std::string& path) {
-  std::ifstream in(join(path, "summary.json"));
+  std::ifstream in(file_in(path, "summary.json"));
   if (!in) return std::nullopt;
   nlohmann::json summary = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
   if (!summary.is_object() || summary.value("status", "") != "finished") return std::nullopt;
@@ -139,7 +131,7 @@ std::optional<nlohmann::json> RunDirectory::read_finished_summary(const std::str
 
 nlohmann::json RunDirectory::read_performance(const std::string& path,
                                               const nlohmann::json& summary) {
-  std::ifstream in(join(path, "performance.json"));
+  std::ifstream in(file_in(path, "performance.json"));
   if (in) {
     nlohmann::json performance = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
     if (performance.is_object()) return performance;

@@ -4,6 +4,7 @@
 // was started from): those are never touched.
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 namespace flowarrest {
@@ -11,6 +12,11 @@ namespace flowarrest {
 // The marker a run directory gets when it is created: `.flowarrest-run`, holding the version of
 // the program that made it. Only a directory with the marker counts as a run: a config.toml
 // alone may be the researcher's own.
+// The path of the file `name` inside the directory `dir`.
+inline std::string file_in(const std::string& dir, const std::string& name) {
+  return (std::filesystem::path(dir) / name).string();
+}
+
 inline constexpr const char* run_marker_name = ".flowarrest-run";
 
 // Whether `name` (a file name inside the run directory, or inside its snapshots/ folder when
