@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(FLOWARREST_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 option(FLOWARREST_TESTS "Build the tests" ON)
+option(FLOWARREST_UNIT_TESTS_ONLY "Build only the tests labelled unit" OFF)
 option(FLOWARREST_BENCH "Build the benchmark driver" ON)
 option(FLOWARREST_FUZZ "Build the libFuzzer targets (clang)" OFF)
 

@@ -2,8 +2,13 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # flowarrest_test(NAME LABEL SOURCES...): one GoogleTest executable whose tests carry LABEL
-# (unit, validation or lammps) so that `ctest -L` / `ctest -LE` can select them.
+# (unit, validation or lammps) so that `ctest -L` / `ctest -LE` can select them. With
+# FLOWARREST_UNIT_TESTS_ONLY only the unit ones are built (the sanitized build, whose compile
+# time CI pays).
 function(flowarrest_test name label)
+  if(FLOWARREST_UNIT_TESTS_ONLY AND NOT label STREQUAL "unit")
+    return()
+  endif()
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE flowarrest_engine GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE

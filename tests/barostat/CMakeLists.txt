@@ -12,4 +12,6 @@ flowarrest_test(barostat_validation_test validation
 flowarrest_test(barostat_lammps_test lammps
   nph_sphere_parity_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../lammps/lammps_runner.cpp)
-target_include_directories(barostat_lammps_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../lammps)
+if(TARGET barostat_lammps_test)
+  target_include_directories(barostat_lammps_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../lammps)
+endif()
