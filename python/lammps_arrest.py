@@ -22,7 +22,10 @@ flowarrest's run of the same seed and set-up (DIR/fig6_paper_mu<mu_s>/ensemble.c
 means over the seeds that both have, and each quantity's distribution over all of LAMMPS' arrested
 runs against all of flowarrest's arrested runs of the ensemble (medians and the two-sided
 Mann-Whitney U test's p-value: the same seed is not the same trajectory in two engines, whose
-round-off differs, so the ensembles are compared as samples).
+round-off differs, so the ensembles are compared as samples). The arrested runs alone leave out
+the runs that had not arrested by t_max, the longest ones; so the arrest times are compared once
+more over every finished run, each run that did not arrest counted as censored at its end:
+Kaplan-Meier medians and the log-rank test (statsmodels' survdiff).
 """
 
 import argparse
@@ -35,6 +38,7 @@ import sys
 
 import numpy as np
 from scipy import stats
+from statsmodels.duration.survfunc import SurvfuncRight, survdiff
 
 from study_output import number, show, write_atomically
 
@@ -199,6 +203,24 @@ def flowarrest_rows(directory, mu_s):
         return {int(r["seed"]): r for r in csv.DictReader(f) if r["status"] == "finished"}
 
 
+def arrest_time_comparison(first, second):
+    """Kaplan-Meier median of each sample of (time, arrested) pairs, and the log-rank p-value.
+
+    A run that did not arrest is censored at its time (its end). A median not reached is inf.
+    """
+    medians = []
+    for sample in (first, second):
+        time = np.array([t for t, _ in sample], dtype=float)
+        event = np.array([1 if a else 0 for _, a in sample])
+        median = SurvfuncRight(time, event).quantile(0.5) if event.any() else math.nan
+        medians.append(math.inf if math.isnan(median) else float(median))
+    time = np.array([t for t, _ in first + second], dtype=float)
+    event = np.array([1 if a else 0 for _, a in first + second])
+    group = np.array([0] * len(first) + [1] * len(second))
+    _, p = survdiff(time, event, group)
+    return medians[0], medians[1], float(p)
+
+
 def mean_std(values):
     values = [v for v in values if v is not None]
     if not values:
@@ -271,6 +293,19 @@ def table(args):
             p = stats.mannwhitneyu(a, b, alternative="two-sided").pvalue
             md.append(f"| {mu_s:g} | {key} | {np.median(a):.4g} ({len(a)}) | "
                       f"{np.median(b):.4g} ({len(b)}) | {p:.2g} |")
+    md += ["", "Arrest times over every finished run, a run that did not arrest censored at its end: "
+           "Kaplan-Meier median t_c (arrested / runs) and the log-rank test's p-value for the same "
+           "distribution:", "", "| mu_s | LAMMPS | flowarrest | p |", "| --- | --- | --- | --- |"]
+    for mu_s in sorted({s["mu_s"] for s in summaries}, reverse=True):
+        theirs = [(s["t_c"], True) if s["outcome"] == "arrested" else (s["t_end"], False)
+                  for s in summaries if s["mu_s"] == mu_s]
+        ours = [(number(r["t_c"]), True) if r["outcome"] == "arrested" else (number(r["t_end"]), False)
+                for r in flowarrest_rows(args.flowarrest, mu_s).values()]
+        if not theirs or not ours:
+            continue
+        m_theirs, m_ours, p = arrest_time_comparison(theirs, ours)
+        md.append(f"| {mu_s:g} | {m_theirs:.4g} ({sum(a for _, a in theirs)} / {len(theirs)}) | "
+                  f"{m_ours:.4g} ({sum(a for _, a in ours)} / {len(ours)}) | {p:.2g} |")
     walls = [s["wall_seconds"] for s in summaries]
     speeds = [s["ns_per_particle_step"] for s in summaries if s.get("ns_per_particle_step")]
     md += ["", f"LAMMPS' machine time: {sum(walls):.0f} s over {len(walls)} runs (median "

@@ -87,6 +87,32 @@ class CrossingTest(unittest.TestCase):
         self.assertAlmostEqual(lammps_arrest.invariant(a, -s), -magnitude, places=14)
 
 
+class ArrestTimeComparisonTest(unittest.TestCase):
+    def test_kaplan_meier_medians_count_the_censored_runs(self):
+        every = [(t, True) for t in (1.0, 2.0, 3.0, 4.0, 5.0)]
+        # Censored at 3: S = 0.8, 0.6 after 1 and 2, then 0.6 * 1/2 = 0.3 at 4, so the median is 4.
+        censored = [(1.0, True), (2.0, True), (3.0, False), (4.0, True), (5.0, True)]
+        m_every, m_censored, _ = lammps_arrest.arrest_time_comparison(every, censored)
+        self.assertEqual(m_every, 3.0)
+        self.assertEqual(m_censored, 4.0)
+        # Fewer than half arrested by the end: the median is not reached.
+        mostly_flowing = [(1.0, True), (9.0, False), (9.0, False)]
+        self.assertEqual(lammps_arrest.arrest_time_comparison(mostly_flowing, every)[0], math.inf)
+
+    def test_the_log_rank_test_tells_apart_what_differs(self):
+        rng = np.random.default_rng(1)
+        a = [(t, True) for t in rng.exponential(1.0, 60)]
+        same = lammps_arrest.arrest_time_comparison(a, list(a))[2]
+        self.assertAlmostEqual(same, 1.0, places=12)
+        later = [(t, True) for t in rng.exponential(3.0, 60)]
+        self.assertLess(lammps_arrest.arrest_time_comparison(a, later)[2], 1e-3)
+        # Half of one sample still flowing at t_max = 1 against every run arrested by 1: apart,
+        # though the arrested runs alone (below 1 in both) would look alike.
+        arrested_early = [(0.1 * k, True) for k in range(1, 10)]
+        half_flowing = arrested_early + [(1.0, False)] * 9
+        self.assertLess(lammps_arrest.arrest_time_comparison(arrested_early, half_flowing)[2], 0.01)
+
+
 class RunTest(unittest.TestCase):
     def run_script(self, rates, hold, t_max, tilts=None):
         tmp = tempfile.mkdtemp(prefix="lammps-arrest-test-")
