@@ -14,6 +14,8 @@
 // round-off in the order of the sums (measured against LAMMPS by the `lammps` tests).
 #pragma once
 
+#include <omp.h>
+
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -93,12 +95,17 @@ void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
   add(sums, BatchSums{w00, w01, w02, w10, w11, w12, w20, w21, w22, energy});
 }
 
-// The listed pairs are taken in blocks of this many slots: the unit of work of a thread, and the
-// unit whose virial and energy are summed on their own before the blocks' sums are added in block
-// order, so that the sums do not depend on the number of threads. (Large enough that the systems
-// of the paper's ensembles, N = 1000, are one block: their sums are those of the loop before
-// threads.)
-inline constexpr std::size_t slots_per_block = 8192;
+// The listed pairs are taken in blocks of slots: the unit of work of a thread, and the unit whose
+// virial and energy are summed on their own before the blocks' sums are added in block order, so
+// that the sums do not depend on the number of threads. A list of up to one_block_slots pairs is
+// one block, so that the systems of the paper's ensembles (N = 1000) sum as the loop before
+// threads did; a longer one is cut into blocks of block_slots, small enough that the threads'
+// shares of the blocks are even (N = 10^4: some 25 blocks).
+inline constexpr std::size_t one_block_slots = 8192;
+inline constexpr std::size_t block_slots = 2048;
+inline std::size_t slots_per_block(std::size_t pairs) {
+  return pairs <= one_block_slots ? one_block_slots : block_slots;
+}
 
 // The contact forces of the candidates [begin, end) (one block), in batches of
 // ContactBatch::capacity touching pairs (the last one the rest), each batch's results handed to
@@ -144,12 +151,14 @@ struct ScatterToSpheres {
   void results(const ContactBatch& b) const { scatter_results(b, p, packed, springs); }
 };
 
-// Several threads: each batch's results kept in their slots (contact/threaded_forces.hpp).
-struct KeepInSlots {
+// Several threads: thread t's results added or kept (contact/threaded_forces.hpp).
+struct AddOrKeep {
   ThreadedForces& threaded;
+  int thread;
+  Particles& p;
   std::vector<Vec3>& springs;
-  void apart(const ContactBatch& b) const { threaded.clear_apart(b); }
-  void results(const ContactBatch& b) const { threaded.store(b, springs); }
+  void apart(const ContactBatch&) const {}
+  void results(const ContactBatch& b) const { threaded.add(thread, b, p, springs); }
 };
 
 }  // namespace detail
@@ -178,8 +187,8 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
                           std::to_string(list.pairs()) + " listed pairs");
   }
   // The candidates of block b: [bounds[b], bounds[b + 1]).
-  const std::size_t blocks = std::max<std::size_t>(
-      1, (list.pairs() + detail::slots_per_block - 1) / detail::slots_per_block);
+  const std::size_t per_block = detail::slots_per_block(list.pairs());
+  const std::size_t blocks = std::max<std::size_t>(1, (list.pairs() + per_block - 1) / per_block);
   // Thread-local storage reused across calls, used through references: inside the parallel loop
   // a thread-local name would mean the worker thread's own (empty) copy.
   thread_local std::vector<std::size_t> bounds_storage;
@@ -192,7 +201,7 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   std::vector<std::size_t>& block_contacts = block_contacts_storage;
   bounds.resize(blocks + 1);
   for (std::size_t b = 0; b < blocks; ++b) {
-    const std::uint32_t first_slot = static_cast<std::uint32_t>(b * detail::slots_per_block);
+    const std::uint32_t first_slot = static_cast<std::uint32_t>(b * per_block);
     bounds[b] = static_cast<std::size_t>(
         std::lower_bound(candidates.slot.begin(), candidates.slot.end(), first_slot) -
         candidates.slot.begin());
@@ -213,16 +222,27 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
     }
     detail::finish_force_sums(packed, p);
   } else {
-    threaded->prepare(candidates, p.size(), list.pairs());
-    const detail::KeepInSlots keep{*threaded, springs};
-    const std::int64_t count = static_cast<std::int64_t>(blocks);
-#pragma omp parallel for num_threads(threaded->threads()) schedule(dynamic, 1)
-    for (std::int64_t b = 0; b < count; ++b) {
-      block_sums[b] = detail::block_forces(model, p, candidates, shifts, packed, bounds[b],
-                                           bounds[b + 1], springs, update_history, dt,
-                                           affine_gradient, block_contacts[b], keep);
+    const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel num_threads(threaded->threads())
+    {
+#pragma omp for schedule(static) nowait
+      for (std::int64_t i = 0; i < n; ++i) {
+        p.force[i].setZero();
+        p.torque[i].setZero();
+      }
+      // The team may be smaller than asked for; the blocks are shared out among those there are.
+#pragma omp single
+      threaded->prepare(candidates, p.size(), bounds, omp_get_num_threads());
+      const int t = omp_get_thread_num();
+      const detail::AddOrKeep keep{*threaded, t, p, springs};
+      for (std::size_t b = threaded->first_block(t); b < threaded->first_block(t + 1); ++b) {
+        block_sums[b] = detail::block_forces(model, p, candidates, shifts, packed, bounds[b],
+                                             bounds[b + 1], springs, update_history, dt,
+                                             affine_gradient, block_contacts[b], keep);
+      }
+#pragma omp barrier
+      threaded->add_kept(t, p);
     }
-    threaded->gather(p);
   }
   detail::BatchSums total;
   std::size_t contacts = 0;

@@ -1,70 +1,63 @@
 #include "contact/threaded_forces.hpp"
 
-#include <string>
-
-#include "core/errors.hpp"
-
 namespace flowarrest {
 
 void ThreadedForces::prepare(const CandidatePairs& candidates, std::size_t particles,
-                             std::size_t slots) {
-  if (2 * slots + 1 > UINT32_MAX) {
-    throw SimulationError("threaded contact forces: " + std::to_string(slots) +
-                          " listed pairs exceed the 32-bit slot index");
+                             const std::vector<std::size_t>& bounds, int team) {
+  const std::size_t blocks = bounds.size() - 1;
+  const std::size_t total = bounds[blocks] - bounds[0];
+  // Thread t's run ends at the first block boundary at or after t + 1 team-th of the candidates.
+  first_block_.assign(team + 1, 0);
+  std::size_t b = 0;
+  for (int t = 1; t < team; ++t) {
+    const std::size_t target = bounds[0] + total * static_cast<std::size_t>(t) / team;
+    while (b < blocks && bounds[b] < target) ++b;
+    first_block_[t] = b;
   }
-  if (results_.size() != slots) {
-    results_.assign(slots, SlotResult{Vec3::Zero(), {Vec3::Zero(), Vec3::Zero()}});
+  first_block_[team] = blocks;
+  if (kept_.size() != static_cast<std::size_t>(team)) {
+    kept_.assign(team, std::vector<std::vector<Kept>>(team));
   }
-  if (generation_ == candidates.generation && start_.size() == particles + 1) return;
-  // Counting sort of the candidates by sphere, each sphere's in the candidates' order (and, for a
-  // pair of a sphere with its own image, the owner's entry first, as the one-thread loop adds).
-  start_.assign(particles + 1, 0);
-  for (std::size_t c = 0; c < candidates.size(); ++c) {
-    ++start_[candidates.owner[c] + 1];
-    ++start_[candidates.partner[c] + 1];
+  if (generation_ == candidates.generation && team_ == team && claimed_blocks_ == first_block_ &&
+      first_thread_.size() == particles) {
+    return;
   }
-  for (std::size_t i = 0; i < particles; ++i) start_[i + 1] += start_[i];
-  entries_.resize(start_[particles]);
-  std::vector<std::uint32_t> next(start_.begin(), start_.end() - 1);
-  for (std::size_t c = 0; c < candidates.size(); ++c) {
-    const std::uint32_t s = candidates.slot[c];
-    entries_[next[candidates.owner[c]]++] = 2 * s;
-    entries_[next[candidates.partner[c]]++] = 2 * s + 1;
+  // The threads' candidates are visited in thread order: the first to hold a sphere claims it.
+  constexpr std::int32_t none = -1;
+  first_thread_.assign(particles, none);
+  for (int t = 0; t < team; ++t) {
+    for (std::size_t c = bounds[first_block_[t]]; c < bounds[first_block_[t + 1]]; ++c) {
+      for (const std::uint32_t s : {candidates.owner[c], candidates.partner[c]}) {
+        if (first_thread_[s] == none) first_thread_[s] = t;
+      }
+    }
   }
   generation_ = candidates.generation;
+  team_ = team;
+  claimed_blocks_ = first_block_;
 }
 
-void ThreadedForces::store(const detail::ContactBatch& b, std::vector<Vec3>& springs) {
+void ThreadedForces::add(int t, const detail::ContactBatch& b, Particles& p,
+                         std::vector<Vec3>& springs) {
   for (std::size_t k = 0; k < b.size; ++k) {
-    const std::uint32_t s = b.slot[k];
-    results_[s] =
-        SlotResult{Vec3(b.fx[k], b.fy[k], b.fz[k]),
-                   {Vec3(b.tix[k], b.tiy[k], b.tiz[k]), Vec3(b.tjx[k], b.tjy[k], b.tjz[k])}};
-    springs[s] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
+    const Vec3 f(b.fx[k], b.fy[k], b.fz[k]);
+    // The owner's results first, as the one-thread loop adds them (a sphere paired with its own
+    // image is both). Adding the negated force is the same IEEE operation as subtracting it.
+    add_one(t, b.i[k], f, Vec3(b.tix[k], b.tiy[k], b.tiz[k]), p);
+    add_one(t, b.j[k], -f, Vec3(b.tjx[k], b.tjy[k], b.tjz[k]), p);
+    springs[b.slot[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
   }
 }
 
-void ThreadedForces::clear_apart(const detail::ContactBatch& b) {
-  for (std::size_t a = 0; a < b.apart_size; ++a) {
-    const std::uint32_t s = b.apart[a];
-    results_[s] = SlotResult{Vec3::Zero(), {Vec3::Zero(), Vec3::Zero()}};
-  }
-}
-
-void ThreadedForces::gather(Particles& p) const {
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
-#pragma omp parallel for num_threads(threads_) schedule(static)
-  for (std::int64_t i = 0; i < n; ++i) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (std::uint32_t e = start_[i]; e < start_[i + 1]; ++e) {
-      const std::uint32_t s = entries_[e] >> 1, partner = entries_[e] & 1;
-      // Subtracting and adding the negation are the same IEEE operation.
-      const SlotResult& r = results_[s];
-      f += (partner ? -1.0 : 1.0) * r.force;
-      t += r.torque[partner];
+void ThreadedForces::add_kept(int t, Particles& p) {
+  // Thread 0's results were all added at once (it is the first thread of all its spheres).
+  for (int from = 1; from < team_; ++from) {
+    std::vector<Kept>& kept = kept_[from][t];
+    for (const Kept& k : kept) {
+      p.force[k.sphere] += k.force;
+      p.torque[k.sphere] += k.torque;
     }
-    p.force[i] = f;
-    p.torque[i] = t;
+    kept.clear();
   }
 }
 

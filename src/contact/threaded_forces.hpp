@@ -1,13 +1,13 @@
 // What the force loop (contact/pair_forces.hpp) needs to run on several threads with results that
-// do not depend on how many: each thread evaluates whole blocks of listed pairs and stores every
-// pair's force and torques in the pair's slot instead of adding them to the spheres (two threads
-// would add to one sphere in an order that depends on timing); then each sphere sums what its
-// pairs left, in the candidates' order, which is the order in which the one-thread loop adds
-// them. The sums are the same additions in the same order, so the forces are bitwise those of
-// one thread (tests/unit/threaded_forces_test.cpp).
-//
-// A non-touching candidate's slot holds zeros, and adding zero changes no sum (a sum of forces
-// is never -0: IEEE addition of opposite values gives +0).
+// do not depend on how many. The one-thread loop adds each touching pair's force and torques to
+// its two spheres in the candidates' order; a sphere's force is that sum, in that order. On T
+// threads, thread t evaluates a contiguous run of blocks of candidates, so the threads' runs are
+// in the candidates' order too. The first thread whose candidates hold a sphere adds its results
+// to that sphere at once: they are the first terms of the sum. A later thread's results for it
+// (the spatial sort keeps neighbours in nearby blocks, so only the spheres near the border of two
+// threads' runs have any) are kept, in that thread's order, and added after every thread has
+// finished, thread by thread. Every sum is the one-thread sum, the same additions in the same
+// order: the forces are bitwise those of one thread (tests/unit/threaded_forces_test.cpp).
 #pragma once
 
 #include <cstdint>
@@ -25,30 +25,46 @@ class ThreadedForces {
   explicit ThreadedForces(int threads = 1) : threads_(threads) {}
   int threads() const { return threads_; }
 
-  // Before a force evaluation: sizes the per-slot results for `slots` listed pairs and, when the
-  // candidates are new, indexes which candidates each of the `particles` spheres belongs to.
-  void prepare(const CandidatePairs& candidates, std::size_t particles, std::size_t slots);
+  // Called by one thread of a team of `team` before the team evaluates the blocks of candidates
+  // (block b: candidates [bounds[b], bounds[b + 1])): gives each thread a contiguous run of
+  // blocks with about the same number of candidates and, when the candidates or the team are new,
+  // finds each sphere's first thread.
+  void prepare(const CandidatePairs& candidates, std::size_t particles,
+               const std::vector<std::size_t>& bounds, int team);
+  // Thread t's blocks: [first_block(t), first_block(t + 1)).
+  std::size_t first_block(int t) const { return first_block_[t]; }
 
-  // A batch's results into the slots of its pairs; its springs back into theirs.
-  void store(const detail::ContactBatch& b, std::vector<Vec3>& springs);
-  // The slots of the candidates that the last selection found apart.
-  void clear_apart(const detail::ContactBatch& b);
-
-  // Sets each sphere's force and torque to the sum over its candidates, on all threads.
-  void gather(Particles& p) const;
+  // Thread t's batch: its results added to the spheres whose first thread t is and kept for the
+  // others; the springs back into their slots.
+  void add(int t, const detail::ContactBatch& b, Particles& p, std::vector<Vec3>& springs);
+  // After every thread's blocks: thread t adds the kept results of its share of the spheres.
+  void add_kept(int t, Particles& p);
 
  private:
-  int threads_;
-  // One record per slot, so that a sphere's sum loads one place per pair (the loads are scattered
-  // over the slots; three arrays cost three cache misses per pair).
-  struct SlotResult {
-    Vec3 force;      // on the pair's owner (the partner gets its negative)
-    Vec3 torque[2];  // [0]: on the owner, [1]: on the partner
+  struct Kept {
+    std::uint32_t sphere;
+    Vec3 force, torque;
   };
-  std::vector<SlotResult> results_;
-  std::vector<std::uint32_t> start_;    // sphere i's entries: entries_[start_[i], start_[i + 1])
-  std::vector<std::uint32_t> entries_;  // 2 slot + (1 if the sphere is the pair's partner)
-  std::uint64_t generation_ = 0;        // of the candidates that entries_ indexes
+  // Sphere s's results from thread t: added at once by the first thread of s, else kept for the
+  // thread that adds s's kept results.
+  void add_one(int t, std::uint32_t s, const Vec3& force, const Vec3& torque, Particles& p) {
+    if (first_thread_[s] == t) {
+      p.force[s] += force;
+      p.torque[s] += torque;
+    } else {
+      kept_[t][s % team_].push_back(Kept{s, force, torque});
+    }
+  }
+
+  int threads_;
+  int team_ = 0;
+  std::vector<std::size_t> first_block_;  // team_ + 1 entries
+  // Per sphere: the first thread whose candidates hold it (none: in no candidate).
+  std::vector<std::int32_t> first_thread_;
+  std::vector<std::vector<std::vector<Kept>>> kept_;  // [thread that evaluated][adder]
+  // What first_thread_ was found for: the candidates' generation and the blocks of each thread.
+  std::uint64_t generation_ = 0;
+  std::vector<std::size_t> claimed_blocks_;
 };
 
 }  // namespace flowarrest

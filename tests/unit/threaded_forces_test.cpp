@@ -40,15 +40,15 @@ TEST(ThreadedForces, AnyThreadCountGivesTheOneThreadForcesBitwise) {
   NeighborList neighbors(0.3, 0.05);
   neighbors.build(one.box, one.particles);
   const PairList& list = neighbors.pairs();
-  ASSERT_GT(list.pairs(), 2 * detail::slots_per_block) << "the test needs several blocks";
+  ASSERT_GT(list.pairs(), 2 * detail::one_block_slots) << "the test needs several blocks";
   HookeHistory model;
   model.mu_s = 0.5;
-  std::vector<State> copies{one, one};
-  std::vector<ThreadedForces> threaded{ThreadedForces(2), ThreadedForces(3)};
+  std::vector<State> copies{one, one, one};
+  std::vector<ThreadedForces> threaded{ThreadedForces(2), ThreadedForces(3), ThreadedForces(7)};
   ThreadedForces single(1);
   ContactHistory reference;
   reference.slots().assign(list.pairs(), Vec3::Zero());
-  std::vector<ContactHistory> histories(2, reference);
+  std::vector<ContactHistory> histories(copies.size(), reference);
   const std::vector<Vec3> home = one.particles.position;
   std::size_t choices = 0;
   for (int step = 0; step < 12; ++step) {
@@ -103,7 +103,7 @@ TEST(ThreadedForces, AStressControlledRunIsTheSameOnAnyNumberOfThreads) {
     Simulation sim(start, spec);
     sim.run(300);
     EXPECT_GT(sim.neighbors().builds(), 2u) << "the run must rebuild its list";
-    EXPECT_GT(sim.neighbors().pairs().pairs(), 2 * detail::slots_per_block) << "several blocks";
+    EXPECT_GT(sim.neighbors().pairs().pairs(), 2 * detail::one_block_slots) << "several blocks";
     return sim;
   };
   const Simulation one = run(1);
