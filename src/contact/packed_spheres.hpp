@@ -1,15 +1,16 @@
-// The particles' state that the force loop's AVX-512 selection loads, packed four numbers per
+// The particles' state that the force loop's vectorised selection loads, packed four numbers per
 // particle so that one 256-bit load brings what a pair needs of a sphere: (x, y, z, R), and the
 // image shifts as (x, y, z, 0); and the scatter's force and torque sums the same way. Packed once
 // per force evaluation (a pass over the particles), read some seven times per sphere. (The
 // gather loads velocities and spins as they are: packing them cost more than it saved.) Builds
-// without those stages leave it empty.
+// without those stages leave it empty; the sums are the AVX-512 scatter's only.
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <vector>
 
+#include "contact/avx2_lanes.hpp"
 #include "contact/avx512_lanes.hpp"
 #include "core/types.hpp"
 #include "neighbor/pair_list.hpp"
@@ -42,11 +43,13 @@ struct PackedSpheres {
   void pack([[maybe_unused]] const Particles& p,
             [[maybe_unused]] const std::array<Vec3, image_codes>& shifts,
             [[maybe_unused]] bool use_sums = true) {
-#ifdef FLOWARREST_AVX512_LANES
+#if defined(FLOWARREST_AVX512_LANES) || defined(FLOWARREST_AVX2_LANES)
     const std::size_t n = p.size();
     position.resize(n);
+#ifdef FLOWARREST_AVX512_LANES
     sums = use_sums && n <= packed_sums_max_particles;
     if (sums) force.assign(n, Quad{}), torque.assign(n, Quad{});
+#endif
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& r = p.position[i];
       position[i] = Quad{{r.x(), r.y(), r.z(), p.radius[i]}};

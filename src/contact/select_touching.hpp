@@ -3,19 +3,22 @@
 // springs of the others (LAMMPS erases a pair's history when it is apart). The caller keeps
 // end - start within the batch's free lanes.
 //
-// Two versions with the same results, bit for bit (tests/unit/pair_forces_test.cpp):
+// Three versions with the same results, bit for bit (tests/unit/pair_forces_test.cpp):
 // - scalar: one candidate at a time, without branching (whether a pair touches is unpredictable
 //   in a dense packing): every lane is written and kept by advancing the count;
 // - AVX-512, when the compiler targets it (the default build targets the build machine):
 //   eight candidates at a time, each sphere's (x, y, z, R) in one load, the touching lanes
 //   stored with compress, one store per field for eight candidates where the scalar loop stores
 //   every field of every candidate. (Gathering the coordinates instead was slower.)
+// - AVX2 (with FMA, without AVX-512): the same four candidates at a time, the kept lanes moved to
+//   the front by a looked-up permutation (contact/avx2_lanes.hpp).
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <vector>
 
+#include "contact/avx2_lanes.hpp"
 #include "contact/avx512_lanes.hpp"
 #include "contact/contact_batch.hpp"
 #include "contact/contact_geometry.hpp"
@@ -106,12 +109,68 @@ inline void select_touching_avx512(const Particles& p, const CandidatePairs& can
 FLOWARREST_AVX512_END
 #endif
 
+#ifdef FLOWARREST_AVX2_LANES
+inline void select_touching_avx2(const Particles& p, const CandidatePairs& candidates,
+                                 const std::array<Vec3, image_codes>& shifts,
+                                 const PackedSpheres& packed, std::size_t start, std::size_t end,
+                                 std::vector<Vec3>& springs, ContactBatch& b) {
+  const double* const xyzr = PackedSpheres::numbers(packed.position);
+  const std::uint32_t* const owner = candidates.owner.data();
+  const std::uint32_t* const partner = candidates.partner.data();
+  const std::uint32_t* const slot = candidates.slot.data();
+  const std::uint32_t* const image = candidates.image.data();
+  std::size_t k = b.size, apart = 0;
+  std::size_t c = start;
+  for (; c + 4 <= end; c += 4) {
+    // Record l: (r_i - r_j - shift, R_i + R_j) of candidate c + l, in the scalar version's order
+    // of operations.
+    __m256d record[4];
+    for (int l = 0; l < 4; ++l) {
+      const __m256d ri = _mm256_load_pd(xyzr + 4 * std::size_t(owner[c + l]));
+      const __m256d rj = _mm256_load_pd(xyzr + 4 * std::size_t(partner[c + l]));
+      const __m256d shift = _mm256_load_pd(packed.shift + 4 * image[c + l]);
+      record[l] =
+          _mm256_sub_pd(_mm256_blend_pd(_mm256_sub_pd(ri, rj), _mm256_add_pd(ri, rj), 0x8), shift);
+    }
+    // Transposed: one vector per component, the candidates in order.
+    const __m256d xz01 = _mm256_unpacklo_pd(record[0], record[1]);
+    const __m256d yd01 = _mm256_unpackhi_pd(record[0], record[1]);
+    const __m256d xz23 = _mm256_unpacklo_pd(record[2], record[3]);
+    const __m256d yd23 = _mm256_unpackhi_pd(record[2], record[3]);
+    const __m256d x = _mm256_permute2f128_pd(xz01, xz23, 0x20);
+    const __m256d z = _mm256_permute2f128_pd(xz01, xz23, 0x31);
+    const __m256d y = _mm256_permute2f128_pd(yd01, yd23, 0x20);
+    const __m256d d = _mm256_permute2f128_pd(yd01, yd23, 0x31);  // contact distance R_i + R_j
+    // squared_length() (contact/contact_geometry.hpp), lane by lane.
+    const __m256d r_sq = _mm256_fmadd_pd(x, x, _mm256_fmadd_pd(z, z, _mm256_mul_pd(y, y)));
+    const int touching = _mm256_movemask_pd(_mm256_cmp_pd(r_sq, _mm256_mul_pd(d, d), _CMP_LT_OQ));
+    const int not_touching = ~touching & 0xF;
+    store_kept(b.i + k, owner + c, touching);
+    store_kept(b.j + k, partner + c, touching);
+    store_kept(b.slot + k, slot + c, touching);
+    store_kept(b.apart + apart, slot + c, not_touching);
+    store_kept(b.m_eff + k, _mm256_loadu_pd(candidates.reduced_mass.data() + c), touching);
+    store_kept(b.rx + k, x, touching), store_kept(b.ry + k, y, touching);
+    store_kept(b.rz + k, z, touching), store_kept(b.r_sq + k, r_sq, touching);
+    k += static_cast<std::size_t>(__builtin_popcount(touching));
+    apart += static_cast<std::size_t>(__builtin_popcount(not_touching));
+  }
+  b.size = k;
+  b.apart_size = apart;
+  for (std::size_t a = 0; a < apart; ++a) springs[b.apart[a]].setZero();
+  // The last few candidates one at a time.
+  if (c < end) select_touching_scalar(p, candidates, shifts, c, end, springs, b, apart);
+}
+#endif
+
 inline void select_touching(const Particles& p, const CandidatePairs& candidates,
                             const std::array<Vec3, image_codes>& shifts,
                             [[maybe_unused]] const PackedSpheres& packed, std::size_t start,
                             std::size_t end, std::vector<Vec3>& springs, ContactBatch& b) {
-#ifdef FLOWARREST_AVX512_LANES
+#if defined(FLOWARREST_AVX512_LANES)
   select_touching_avx512(p, candidates, shifts, packed, start, end, springs, b);
+#elif defined(FLOWARREST_AVX2_LANES)
+  select_touching_avx2(p, candidates, shifts, packed, start, end, springs, b);
 #else
   select_touching_scalar(p, candidates, shifts, start, end, springs, b);
 #endif

@@ -323,6 +323,82 @@ TEST(PairForces, VectorisedStagesEqualTheScalarOnesBitwise) {
 #endif
 }
 
+// The AVX2 selection and gather (machines without AVX-512) give the same lanes with the same
+// numbers as the scalar ones, chunk by chunk, from anywhere in a batch.
+TEST(PairForces, Avx2StagesEqualTheScalarOnesBitwise) {
+#ifndef FLOWARREST_AVX2_LANES
+  GTEST_SKIP() << "built without the AVX2 stages (no AVX2, or AVX-512 preferred)";
+#else
+  test::Random random(23);
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(9.0, 10.0, 11.0), 3.5, -2.0, 4.0);
+  Particles p = random_packing(box, 1300, random);
+  NeighborList neighbors(0.3);
+  neighbors.build(box, p);
+  const CandidatePairs candidates = all_listed_pairs(box, p, neighbors.pairs());
+  const auto shifts = image_shifts(box);
+  detail::PackedSpheres packed;
+  packed.pack(p, shifts);
+  std::vector<Vec3> springs(neighbors.pairs().pairs());
+  for (Vec3& xi : springs) xi = random.vector(-1e-3, 1e-3);
+
+  using Batch = detail::ContactBatch;
+  auto scalar = std::make_unique<Batch>(), vectorised = std::make_unique<Batch>();
+  std::vector<Vec3> scalar_springs = springs, vectorised_springs = springs;
+  std::size_t next = 0, touching = 0, apart = 0;
+  while (next < candidates.size()) {
+    const auto size = static_cast<std::size_t>(random.integer(0, Batch::capacity - 41));
+    const std::size_t end =
+        std::min(candidates.size(), next + static_cast<std::size_t>(random.integer(0, 40)));
+    scalar->size = vectorised->size = size;
+    // The lanes before `size` are what the last chunks left, and the gather below works on them
+    // too: the same in both.
+    std::copy_n(scalar->i, size, vectorised->i);
+    std::copy_n(scalar->j, size, vectorised->j);
+    std::copy_n(scalar->slot, size, vectorised->slot);
+    detail::select_touching_scalar(p, candidates, shifts, next, end, scalar_springs, *scalar);
+    detail::select_touching_avx2(p, candidates, shifts, packed, next, end, vectorised_springs,
+                                 *vectorised);
+    ASSERT_EQ(scalar->size, vectorised->size) << "candidates " << next << " to " << end;
+    ASSERT_EQ(scalar->apart_size, vectorised->apart_size) << "candidates " << next;
+    for (std::size_t k = size; k < scalar->size; ++k) {
+      ASSERT_EQ(scalar->i[k], vectorised->i[k]);
+      ASSERT_EQ(scalar->j[k], vectorised->j[k]);
+      ASSERT_EQ(scalar->slot[k], vectorised->slot[k]);
+      ASSERT_EQ(scalar->m_eff[k], vectorised->m_eff[k]);
+      ASSERT_EQ(scalar->rx[k], vectorised->rx[k]);
+      ASSERT_EQ(scalar->ry[k], vectorised->ry[k]);
+      ASSERT_EQ(scalar->rz[k], vectorised->rz[k]);
+      ASSERT_EQ(scalar->r_sq[k], vectorised->r_sq[k]);
+    }
+    for (std::size_t a = 0; a < scalar->apart_size; ++a) {
+      ASSERT_EQ(scalar->apart[a], vectorised->apart[a]);
+    }
+    detail::gather_inputs_scalar(*scalar, p, scalar_springs, nullptr);
+    detail::gather_inputs_avx2(*vectorised, p, vectorised_springs);
+    for (std::size_t k = 0; k < scalar->size; ++k) {
+      ASSERT_EQ(scalar->radius_i[k], vectorised->radius_i[k]);
+      ASSERT_EQ(scalar->radius_j[k], vectorised->radius_j[k]);
+      ASSERT_EQ(scalar->vx[k], vectorised->vx[k]);
+      ASSERT_EQ(scalar->vy[k], vectorised->vy[k]);
+      ASSERT_EQ(scalar->vz[k], vectorised->vz[k]);
+      ASSERT_EQ(scalar->spin_x[k], vectorised->spin_x[k]);
+      ASSERT_EQ(scalar->spin_y[k], vectorised->spin_y[k]);
+      ASSERT_EQ(scalar->spin_z[k], vectorised->spin_z[k]);
+      ASSERT_EQ(scalar->xix[k], vectorised->xix[k]);
+      ASSERT_EQ(scalar->xiy[k], vectorised->xiy[k]);
+      ASSERT_EQ(scalar->xiz[k], vectorised->xiz[k]);
+    }
+    touching += scalar->size - size;
+    apart += scalar->apart_size;
+    next = end;
+  }
+  ASSERT_EQ(scalar_springs, vectorised_springs);
+  // Both kinds of candidate, in quantity.
+  EXPECT_GT(touching, candidates.size() / 4);
+  EXPECT_GT(apart, candidates.size() / 4);
+#endif
+}
+
 TEST(PairForces, SpringWrittenFromOutsideIsErasedWhenItsPairIsApart) {
   test::Random random(11);
   const Box box = Box::cube(10.0);
