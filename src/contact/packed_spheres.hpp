@@ -40,23 +40,33 @@ struct PackedSpheres {
 
   // Packs the state and clears the sums, if used (`use_sums`: whether the caller adds into them;
   // the threaded loop does not).
-  void pack([[maybe_unused]] const Particles& p,
-            [[maybe_unused]] const std::array<Vec3, image_codes>& shifts,
-            [[maybe_unused]] bool use_sums = true) {
+  void pack(const Particles& p, const std::array<Vec3, image_codes>& shifts, bool use_sums = true) {
+    prepare(p.size(), shifts, use_sums);
+    pack_spheres(p, 0, p.size());
+  }
+  // The same in two parts, so that threads can pack their own spheres: the sizes, sums and
+  // shifts; then the spheres [begin, end).
+  void prepare([[maybe_unused]] std::size_t n,
+               [[maybe_unused]] const std::array<Vec3, image_codes>& shifts,
+               [[maybe_unused]] bool use_sums) {
 #if defined(FLOWARREST_AVX512_LANES) || defined(FLOWARREST_AVX2_LANES)
-    const std::size_t n = p.size();
     position.resize(n);
 #ifdef FLOWARREST_AVX512_LANES
     sums = use_sums && n <= packed_sums_max_particles;
     if (sums) force.assign(n, Quad{}), torque.assign(n, Quad{});
 #endif
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& r = p.position[i];
-      position[i] = Quad{{r.x(), r.y(), r.z(), p.radius[i]}};
-    }
     for (int c = 0; c < image_codes; ++c) {
       shift[4 * c] = shifts[c].x(), shift[4 * c + 1] = shifts[c].y();
       shift[4 * c + 2] = shifts[c].z(), shift[4 * c + 3] = 0.0;
+    }
+#endif
+  }
+  void pack_spheres([[maybe_unused]] const Particles& p, [[maybe_unused]] std::size_t begin,
+                    [[maybe_unused]] std::size_t end) {
+#if defined(FLOWARREST_AVX512_LANES) || defined(FLOWARREST_AVX2_LANES)
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3& r = p.position[i];
+      position[i] = Quad{{r.x(), r.y(), r.z(), p.radius[i]}};
     }
 #endif
   }

@@ -30,6 +30,7 @@
 #include "contact/scatter_results.hpp"
 #include "contact/select_touching.hpp"
 #include "contact/threaded_forces.hpp"
+#include "core/chunks.hpp"
 #include "core/errors.hpp"
 #include "neighbor/candidate_pairs.hpp"
 #include "neighbor/pair_list.hpp"
@@ -209,10 +210,10 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   bounds[blocks] = candidates.size();
 
   const bool several = threaded && threaded->threads() > 1 && blocks > 1;
-  packed.pack(p, shifts, /*use_sums=*/!several);
   block_sums.assign(blocks, {});
   block_contacts.assign(blocks, 0);
   if (!several) {
+    packed.pack(p, shifts);
     detail::clear_force_sums(packed, p);
     const detail::ScatterToSpheres keep{p, packed, springs};
     for (std::size_t b = 0; b < blocks; ++b) {
@@ -222,13 +223,21 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
     }
     detail::finish_force_sums(packed, p);
   } else {
-    const std::int64_t n = static_cast<std::int64_t>(p.size());
+    packed.prepare(p.size(), shifts, /*use_sums=*/false);
+    const std::int64_t chunks = static_cast<std::int64_t>(chunk_count(p.size()));
 #pragma omp parallel num_threads(threaded->threads())
     {
+      // Each thread packs and clears the chunks of spheres that it integrates (core/chunks.hpp
+      // shares them out the same way), so that their cache lines stay in its core's caches.
 #pragma omp for schedule(static) nowait
-      for (std::int64_t i = 0; i < n; ++i) {
-        p.force[i].setZero();
-        p.torque[i].setZero();
+      for (std::int64_t c = 0; c < chunks; ++c) {
+        const std::size_t begin = static_cast<std::size_t>(c) * chunk_size;
+        const std::size_t end = std::min(p.size(), begin + chunk_size);
+        packed.pack_spheres(p, begin, end);
+        for (std::size_t i = begin; i < end; ++i) {
+          p.force[i].setZero();
+          p.torque[i].setZero();
+        }
       }
       // The team may be smaller than asked for; the blocks are shared out among those there are.
 #pragma omp single
