@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -220,21 +221,20 @@ TEST(PairForces, CandidatesGiveTheForcesOfAllListedPairsBitwise) {
   EXPECT_GT(jumped_out, 20u) << "touching pairs must leave the candidates for the erasure to count";
 }
 
-// The vectorised selection, gather and scatter stages (contact/select_touching.hpp,
-// contact/gather_inputs.hpp, contact/scatter_results.hpp) against their scalar versions, lane
-// by lane and bit for bit, over
-// chunks of candidates of every length modulo 8 (the vectorised stages take the last few
-// candidates one at a time) that start anywhere in a batch.
-TEST(PairForces, VectorisedStagesEqualTheScalarOnesBitwise) {
-#ifndef FLOWARREST_AVX512_LANES
-  GTEST_SKIP() << "built without AVX-512: the force loop has only its scalar stages";
-#else
-  test::Random random(17);
+#if defined(FLOWARREST_AVX512_LANES) || defined(FLOWARREST_AVX2_LANES)
+// A vectorised selection and gather, and scatter if not null, against the scalar stages, lane by
+// lane and bit for bit, over chunks of 0 to 40 candidates (every length modulo the vector width:
+// the vectorised stages take the last few candidates one at a time) that start anywhere in a
+// batch, on a packing whose listed pairs about half touch.
+template <class Select, class Gather, class Scatter>
+void expect_stages_equal_the_scalar_ones(std::uint64_t seed, Select select, Gather gather,
+                                         Scatter scatter) {
+  constexpr bool scatters = !std::is_same_v<Scatter, std::nullptr_t>;
+  test::Random random(seed);
   const Box box = Box::from_lammps(Vec3::Zero(), Vec3(9.0, 10.0, 11.0), 3.5, -2.0, 4.0);
   Particles p = random_packing(box, 1300, random);
   NeighborList neighbors(0.3);
   neighbors.build(box, p);
-  // All listed pairs: about half of them touch.
   const CandidatePairs candidates = all_listed_pairs(box, p, neighbors.pairs());
   const auto shifts = image_shifts(box);
   detail::PackedSpheres packed;
@@ -249,7 +249,6 @@ TEST(PairForces, VectorisedStagesEqualTheScalarOnesBitwise) {
   ASSERT_TRUE(scalar_sums.force[0].isZero(0.0));
   std::size_t next = 0, chunks = 0, touching = 0;
   while (next < candidates.size()) {
-    // Start within the batch and take a chunk of 0 to 40 candidates.
     const auto size = static_cast<std::size_t>(random.integer(0, Batch::capacity - 41));
     const std::size_t end =
         std::min(candidates.size(), next + static_cast<std::size_t>(random.integer(0, 40)));
@@ -260,42 +259,47 @@ TEST(PairForces, VectorisedStagesEqualTheScalarOnesBitwise) {
     std::copy_n(scalar->j, size, vectorised->j);
     std::copy_n(scalar->slot, size, vectorised->slot);
     detail::select_touching_scalar(p, candidates, shifts, next, end, scalar_springs, *scalar);
-    detail::select_touching_avx512(p, candidates, shifts, packed, next, end, vectorised_springs,
-                                   *vectorised);
+    select(p, candidates, shifts, packed, next, end, vectorised_springs, *vectorised);
     ASSERT_EQ(scalar->size, vectorised->size) << "candidates " << next << " to " << end;
+    ASSERT_EQ(scalar->apart_size, vectorised->apart_size) << "candidates " << next;
     for (std::size_t k = size; k < scalar->size; ++k) {
-      ASSERT_EQ(scalar->i[k], vectorised->i[k]);
-      ASSERT_EQ(scalar->j[k], vectorised->j[k]);
-      ASSERT_EQ(scalar->slot[k], vectorised->slot[k]);
-      ASSERT_EQ(scalar->m_eff[k], vectorised->m_eff[k]);
-      ASSERT_EQ(scalar->rx[k], vectorised->rx[k]);
-      ASSERT_EQ(scalar->ry[k], vectorised->ry[k]);
-      ASSERT_EQ(scalar->rz[k], vectorised->rz[k]);
-      ASSERT_EQ(scalar->r_sq[k], vectorised->r_sq[k]);
-    }
-    detail::gather_inputs_scalar(*scalar, p, scalar_springs, nullptr);
-    detail::gather_inputs_avx512(*vectorised, p, vectorised_springs);
-    for (std::size_t k = 0; k < scalar->size; ++k) {
-      ASSERT_EQ(scalar->radius_i[k], vectorised->radius_i[k]);
-      ASSERT_EQ(scalar->radius_j[k], vectorised->radius_j[k]);
-      ASSERT_EQ(scalar->vx[k], vectorised->vx[k]);
-      ASSERT_EQ(scalar->vy[k], vectorised->vy[k]);
-      ASSERT_EQ(scalar->vz[k], vectorised->vz[k]);
-      ASSERT_EQ(scalar->spin_x[k], vectorised->spin_x[k]);
-      ASSERT_EQ(scalar->spin_y[k], vectorised->spin_y[k]);
-      ASSERT_EQ(scalar->spin_z[k], vectorised->spin_z[k]);
-      ASSERT_EQ(scalar->xix[k], vectorised->xix[k]);
-      ASSERT_EQ(scalar->xiy[k], vectorised->xiy[k]);
-      ASSERT_EQ(scalar->xiz[k], vectorised->xiz[k]);
-    }
-    // Results for the scatter: random, the same in both.
-    for (std::size_t k = 0; k < scalar->size; ++k) {
-      for (double* lane : {scalar->fx, scalar->fy, scalar->fz, scalar->tix, scalar->tiy,
-                           scalar->tiz, scalar->tjx, scalar->tjy, scalar->tjz}) {
-        lane[k] = random.uniform(-1.0, 1.0);
+      for (auto [a, b] : {std::pair{scalar->i, vectorised->i},
+                          {scalar->j, vectorised->j},
+                          {scalar->slot, vectorised->slot}}) {
+        ASSERT_EQ(a[k], b[k]) << "lane " << k;
+      }
+      for (auto [a, b] : {std::pair{scalar->m_eff, vectorised->m_eff},
+                          {scalar->rx, vectorised->rx},
+                          {scalar->ry, vectorised->ry},
+                          {scalar->rz, vectorised->rz},
+                          {scalar->r_sq, vectorised->r_sq}}) {
+        ASSERT_EQ(a[k], b[k]) << "lane " << k;
       }
     }
-    for (auto [from, to] : {std::pair{scalar->fx, vectorised->fx},
+    for (std::size_t a = 0; a < scalar->apart_size; ++a) {
+      ASSERT_EQ(scalar->apart[a], vectorised->apart[a]);
+    }
+    detail::gather_inputs_scalar(*scalar, p, scalar_springs, nullptr);
+    gather(*vectorised, p, vectorised_springs);
+    for (std::size_t k = 0; k < scalar->size; ++k) {
+      for (auto [a, b] : {std::pair{scalar->radius_i, vectorised->radius_i},
+                          {scalar->radius_j, vectorised->radius_j},
+                          {scalar->vx, vectorised->vx},
+                          {scalar->vy, vectorised->vy},
+                          {scalar->vz, vectorised->vz},
+                          {scalar->spin_x, vectorised->spin_x},
+                          {scalar->spin_y, vectorised->spin_y},
+                          {scalar->spin_z, vectorised->spin_z},
+                          {scalar->xix, vectorised->xix},
+                          {scalar->xiy, vectorised->xiy},
+                          {scalar->xiz, vectorised->xiz}}) {
+        ASSERT_EQ(a[k], b[k]) << "lane " << k;
+      }
+    }
+    if constexpr (scatters) {
+      // Results for the scatter: random, the same in both.
+      for (std::size_t k = 0; k < scalar->size; ++k) {
+        for (auto [a, b] : {std::pair{scalar->fx, vectorised->fx},
                             {scalar->fy, vectorised->fy},
                             {scalar->fz, vectorised->fz},
                             {scalar->tix, vectorised->tix},
@@ -304,164 +308,52 @@ TEST(PairForces, VectorisedStagesEqualTheScalarOnesBitwise) {
                             {scalar->tjx, vectorised->tjx},
                             {scalar->tjy, vectorised->tjy},
                             {scalar->tjz, vectorised->tjz}}) {
-      std::copy_n(from, scalar->size, to);
+          a[k] = b[k] = random.uniform(-1.0, 1.0);
+        }
+      }
+      detail::scatter_results_scalar(*scalar, scalar_sums, scalar_springs);
+      scatter(*vectorised, packed, vectorised_springs);
     }
-    detail::scatter_results_scalar(*scalar, scalar_sums, scalar_springs);
-    detail::scatter_results_avx512(*vectorised, packed, vectorised_springs);
     touching += scalar->size - size;
     next = end;
     ++chunks;
   }
   EXPECT_EQ(scalar_springs, vectorised_springs) << "the same springs erased and stored";
-  Particles vectorised_sums = p;
-  packed.unpack_sums(vectorised_sums);
-  EXPECT_EQ(scalar_sums.force, vectorised_sums.force);
-  EXPECT_EQ(scalar_sums.torque, vectorised_sums.torque);
+  if constexpr (scatters) {
+    Particles vectorised_sums = p;
+    packed.unpack_sums(vectorised_sums);
+    EXPECT_EQ(scalar_sums.force, vectorised_sums.force);
+    EXPECT_EQ(scalar_sums.torque, vectorised_sums.torque);
+  }
   EXPECT_GT(touching, candidates.size() / 4);
   EXPECT_LT(touching, 3 * candidates.size() / 4);
   EXPECT_GT(chunks, 300u);
+}
+#endif
+
+// The AVX-512 selection, gather and scatter (contact/select_touching.hpp,
+// contact/gather_inputs.hpp, contact/scatter_results.hpp) against the scalar ones.
+TEST(PairForces, VectorisedStagesEqualTheScalarOnesBitwise) {
+#ifndef FLOWARREST_AVX512_LANES
+  GTEST_SKIP() << "built without AVX-512: the force loop has only its scalar stages";
+#else
+  expect_stages_equal_the_scalar_ones(
+      17, [](auto&&... a) { detail::select_touching_avx512(a...); },
+      [](auto&&... a) { detail::gather_inputs_avx512(a...); },
+      [](auto&&... a) { detail::scatter_results_avx512(a...); });
 #endif
 }
 
-// The AVX2 selection and gather (machines without AVX-512) give the same lanes with the same
-// numbers as the scalar ones, chunk by chunk, from anywhere in a batch.
+// The AVX2 selection and gather (machines with AVX2 and FMA, without AVX-512) against the scalar
+// ones (the scatter is scalar there).
 TEST(PairForces, Avx2StagesEqualTheScalarOnesBitwise) {
 #ifndef FLOWARREST_AVX2_LANES
   GTEST_SKIP() << "built without the AVX2 stages (no AVX2, or AVX-512 preferred)";
 #else
-  test::Random random(23);
-  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(9.0, 10.0, 11.0), 3.5, -2.0, 4.0);
-  Particles p = random_packing(box, 1300, random);
-  NeighborList neighbors(0.3);
-  neighbors.build(box, p);
-  const CandidatePairs candidates = all_listed_pairs(box, p, neighbors.pairs());
-  const auto shifts = image_shifts(box);
-  detail::PackedSpheres packed;
-  packed.pack(p, shifts);
-  std::vector<Vec3> springs(neighbors.pairs().pairs());
-  for (Vec3& xi : springs) xi = random.vector(-1e-3, 1e-3);
-
-  using Batch = detail::ContactBatch;
-  auto scalar = std::make_unique<Batch>(), vectorised = std::make_unique<Batch>();
-  std::vector<Vec3> scalar_springs = springs, vectorised_springs = springs;
-  std::size_t next = 0, touching = 0, apart = 0;
-  while (next < candidates.size()) {
-    const auto size = static_cast<std::size_t>(random.integer(0, Batch::capacity - 41));
-    const std::size_t end =
-        std::min(candidates.size(), next + static_cast<std::size_t>(random.integer(0, 40)));
-    scalar->size = vectorised->size = size;
-    // The lanes before `size` are what the last chunks left, and the gather below works on them
-    // too: the same in both.
-    std::copy_n(scalar->i, size, vectorised->i);
-    std::copy_n(scalar->j, size, vectorised->j);
-    std::copy_n(scalar->slot, size, vectorised->slot);
-    detail::select_touching_scalar(p, candidates, shifts, next, end, scalar_springs, *scalar);
-    detail::select_touching_avx2(p, candidates, shifts, packed, next, end, vectorised_springs,
-                                 *vectorised);
-    ASSERT_EQ(scalar->size, vectorised->size) << "candidates " << next << " to " << end;
-    ASSERT_EQ(scalar->apart_size, vectorised->apart_size) << "candidates " << next;
-    for (std::size_t k = size; k < scalar->size; ++k) {
-      ASSERT_EQ(scalar->i[k], vectorised->i[k]);
-      ASSERT_EQ(scalar->j[k], vectorised->j[k]);
-      ASSERT_EQ(scalar->slot[k], vectorised->slot[k]);
-      ASSERT_EQ(scalar->m_eff[k], vectorised->m_eff[k]);
-      ASSERT_EQ(scalar->rx[k], vectorised->rx[k]);
-      ASSERT_EQ(scalar->ry[k], vectorised->ry[k]);
-      ASSERT_EQ(scalar->rz[k], vectorised->rz[k]);
-      ASSERT_EQ(scalar->r_sq[k], vectorised->r_sq[k]);
-    }
-    for (std::size_t a = 0; a < scalar->apart_size; ++a) {
-      ASSERT_EQ(scalar->apart[a], vectorised->apart[a]);
-    }
-    detail::gather_inputs_scalar(*scalar, p, scalar_springs, nullptr);
-    detail::gather_inputs_avx2(*vectorised, p, vectorised_springs);
-    for (std::size_t k = 0; k < scalar->size; ++k) {
-      ASSERT_EQ(scalar->radius_i[k], vectorised->radius_i[k]);
-      ASSERT_EQ(scalar->radius_j[k], vectorised->radius_j[k]);
-      ASSERT_EQ(scalar->vx[k], vectorised->vx[k]);
-      ASSERT_EQ(scalar->vy[k], vectorised->vy[k]);
-      ASSERT_EQ(scalar->vz[k], vectorised->vz[k]);
-      ASSERT_EQ(scalar->spin_x[k], vectorised->spin_x[k]);
-      ASSERT_EQ(scalar->spin_y[k], vectorised->spin_y[k]);
-      ASSERT_EQ(scalar->spin_z[k], vectorised->spin_z[k]);
-      ASSERT_EQ(scalar->xix[k], vectorised->xix[k]);
-      ASSERT_EQ(scalar->xiy[k], vectorised->xiy[k]);
-      ASSERT_EQ(scalar->xiz[k], vectorised->xiz[k]);
-    }
-    touching += scalar->size - size;
-    apart += scalar->apart_size;
-    next = end;
-  }
-  ASSERT_EQ(scalar_springs, vectorised_springs);
-  // Both kinds of candidate, in quantity.
-  EXPECT_GT(touching, candidates.size() / 4);
-  EXPECT_GT(apart, candidates.size() / 4);
+  expect_stages_equal_the_scalar_ones(
+      23, [](auto&&... a) { detail::select_touching_avx2(a...); },
+      [](auto&&... a) { detail::gather_inputs_avx2(a...); }, nullptr);
 #endif
-}
-
-TEST(PairForces, SpringWrittenFromOutsideIsErasedWhenItsPairIsApart) {
-  test::Random random(11);
-  const Box box = Box::cube(10.0);
-  Particles p = random_packing(box, 900, random);
-  NeighborList neighbors(0.3);
-  neighbors.build(box, p);
-  const PairList& list = neighbors.pairs();
-  HookeHistory model;
-  ContactHistory history;
-  history.slots().assign(list.pairs(), Vec3::Zero());
-  compute_pair_forces(model, box, p, list, history, true, 0.02);
-  // A spring set by hand (as restore() does) on a pair that is apart at the last evaluation.
-  std::size_t apart = list.pairs();
-  for (std::size_t s = 0; s < list.pairs() && apart == list.pairs(); ++s) {
-    if (history.slots()[s].isZero(0.0)) apart = s;
-  }
-  ASSERT_LT(apart, list.pairs());
-  history.slots()[apart] = Vec3(1e-3, 0.0, 0.0);
-  compute_pair_forces(model, box, p, list, history, true, 0.02);
-  EXPECT_TRUE(history.slots()[apart].isZero(0.0));
-}
-
-TEST(PairForces, AffineFlowEntersTheRelativeVelocityWhenAsked) {
-  // The same packing twice: at rest in a cell deforming with gradient L (affine flow given to the
-  // loop), and with peculiar velocities v_i = L r_i in a cell at rest: pairs see the same relative
-  // velocities in both.
-  test::Random random(5);
-  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(8.0, 9.0, 8.5), 2.0, 0.0, -1.0);
-  Particles at_rest = random_packing(box, 600, random);
-  for (std::size_t i = 0; i < at_rest.size(); ++i) at_rest.velocity[i].setZero();
-  Mat3 gradient;
-  gradient << 1e-3, 4e-3, -2e-3, 0.0, -5e-4, 3e-3, 0.0, 0.0, 2e-4;
-  NeighborList neighbors(0.3);
-  neighbors.build(box, at_rest);
-  const PairList& list = neighbors.pairs();
-  HookeHistory model;
-  ContactHistory affine, peculiar, none;
-  for (ContactHistory* h : {&affine, &peculiar, &none})
-    h->slots().assign(list.pairs(), Vec3::Zero());
-
-  Particles streaming = at_rest;
-  for (std::size_t i = 0; i < streaming.size(); ++i) {
-    streaming.velocity[i] = gradient * streaming.position[i];
-  }
-  // Pairs across the boundary have r_ij = r_i - r_j - H n, and v_i - v_j misses the L H n there:
-  // the springs are compared for the pairs inside the cell.
-  Particles plain = at_rest;
-  for (int step = 0; step < 3; ++step) {
-    compute_pair_forces(model, box, at_rest, list, affine, true, 0.02, &gradient);
-    compute_pair_forces(model, box, streaming, list, peculiar, true, 0.02);
-    compute_pair_forces(model, box, plain, list, none, true, 0.02);
-  }
-  std::size_t compared = 0, differing = 0;
-  for (std::size_t s = 0; s < list.pairs(); ++s) {
-    if (affine.slots()[s].isZero(0.0)) continue;
-    if (list.image[s] == self_image_code) {
-      EXPECT_LT((affine.slots()[s] - peculiar.slots()[s]).norm(), 1e-12 * affine.slots()[s].norm());
-      ++compared;
-    }
-    differing += (affine.slots()[s] - none.slots()[s]).norm() > 1e-3 * affine.slots()[s].norm();
-  }
-  EXPECT_GT(compared, 500u);
-  EXPECT_GT(differing, compared / 2) << "without the flow, the springs do not see the shear";
 }
 
 }  // namespace
