@@ -129,7 +129,6 @@ BatchSums block_forces(const Model& model, const Particles& p, const CandidatePa
     while (batch.size < capacity && next < end) {
       const std::size_t last = std::min(end, next + (capacity - batch.size));
       select_touching(p, candidates, shifts, packed, next, last, springs, batch);
-      keep.apart(batch);
       next = last;
     }
     if (update_history) {
@@ -148,7 +147,6 @@ struct ScatterToSpheres {
   Particles& p;
   PackedSpheres& packed;
   std::vector<Vec3>& springs;
-  void apart(const ContactBatch&) const {}
   void results(const ContactBatch& b) const { scatter_results(b, p, packed, springs); }
 };
 
@@ -158,7 +156,6 @@ struct AddOrKeep {
   int thread;
   Particles& p;
   std::vector<Vec3>& springs;
-  void apart(const ContactBatch&) const {}
   void results(const ContactBatch& b) const { threaded.add(thread, b, p, springs); }
 };
 
