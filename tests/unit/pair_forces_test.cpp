@@ -356,5 +356,70 @@ TEST(PairForces, Avx2StagesEqualTheScalarOnesBitwise) {
 #endif
 }
 
+TEST(PairForces, SpringWrittenFromOutsideIsErasedWhenItsPairIsApart) {
+  test::Random random(11);
+  const Box box = Box::cube(10.0);
+  Particles p = random_packing(box, 900, random);
+  NeighborList neighbors(0.3);
+  neighbors.build(box, p);
+  const PairList& list = neighbors.pairs();
+  HookeHistory model;
+  ContactHistory history;
+  history.slots().assign(list.pairs(), Vec3::Zero());
+  compute_pair_forces(model, box, p, list, history, true, 0.02);
+  // A spring set by hand (as restore() does) on a pair that is apart at the last evaluation.
+  std::size_t apart = list.pairs();
+  for (std::size_t s = 0; s < list.pairs() && apart == list.pairs(); ++s) {
+    if (history.slots()[s].isZero(0.0)) apart = s;
+  }
+  ASSERT_LT(apart, list.pairs());
+  history.slots()[apart] = Vec3(1e-3, 0.0, 0.0);
+  compute_pair_forces(model, box, p, list, history, true, 0.02);
+  EXPECT_TRUE(history.slots()[apart].isZero(0.0));
+}
+
+TEST(PairForces, AffineFlowEntersTheRelativeVelocityWhenAsked) {
+  // The same packing twice: at rest in a cell deforming with gradient L (affine flow given to the
+  // loop), and with peculiar velocities v_i = L r_i in a cell at rest: pairs see the same relative
+  // velocities in both.
+  test::Random random(5);
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(8.0, 9.0, 8.5), 2.0, 0.0, -1.0);
+  Particles at_rest = random_packing(box, 600, random);
+  for (std::size_t i = 0; i < at_rest.size(); ++i) at_rest.velocity[i].setZero();
+  Mat3 gradient;
+  gradient << 1e-3, 4e-3, -2e-3, 0.0, -5e-4, 3e-3, 0.0, 0.0, 2e-4;
+  NeighborList neighbors(0.3);
+  neighbors.build(box, at_rest);
+  const PairList& list = neighbors.pairs();
+  HookeHistory model;
+  ContactHistory affine, peculiar, none;
+  for (ContactHistory* h : {&affine, &peculiar, &none})
+    h->slots().assign(list.pairs(), Vec3::Zero());
+
+  Particles streaming = at_rest;
+  for (std::size_t i = 0; i < streaming.size(); ++i) {
+    streaming.velocity[i] = gradient * streaming.position[i];
+  }
+  // Pairs across the boundary have r_ij = r_i - r_j - H n, and v_i - v_j misses the L H n there:
+  // the springs are compared for the pairs inside the cell.
+  Particles plain = at_rest;
+  for (int step = 0; step < 3; ++step) {
+    compute_pair_forces(model, box, at_rest, list, affine, true, 0.02, &gradient);
+    compute_pair_forces(model, box, streaming, list, peculiar, true, 0.02);
+    compute_pair_forces(model, box, plain, list, none, true, 0.02);
+  }
+  std::size_t compared = 0, differing = 0;
+  for (std::size_t s = 0; s < list.pairs(); ++s) {
+    if (affine.slots()[s].isZero(0.0)) continue;
+    if (list.image[s] == self_image_code) {
+      EXPECT_LT((affine.slots()[s] - peculiar.slots()[s]).norm(), 1e-12 * affine.slots()[s].norm());
+      ++compared;
+    }
+    differing += (affine.slots()[s] - none.slots()[s]).norm() > 1e-3 * affine.slots()[s].norm();
+  }
+  EXPECT_GT(compared, 500u);
+  EXPECT_GT(differing, compared / 2) << "without the flow, the springs do not see the shear";
+}
+
 }  // namespace
 }  // namespace flowarrest
