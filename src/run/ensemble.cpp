@@ -109,6 +109,19 @@ RunRecord inspect(const std::string& path) {
   return r;
 }
 
+// A finished run that stopped at an earlier run.t_max than the sweep's (raised since), with the
+// checkpoint of its last step: an ensemble started again continues it to the sweep's t_max. Until
+// then its results are those of a run censored at its t_end. Without its checkpoint it stays as
+// it is (starting it again would throw away what it has).
+bool stopped_short(const RunRecord& r, const std::string& path, const RunConfig& config) {
+  if (r.state != RunState::finished || r.summary.value("stop_reason", "") != "t_max") return false;
+  const nlohmann::json& step = r.summary.contains("step") ? r.summary["step"] : nlohmann::json();
+  std::error_code ec;
+  return step.is_number_unsigned() &&
+         step.get<std::uint64_t>() < config.steps_of(config.run.t_max) &&
+         fs::exists(RunDirectory::checkpoint_path(path), ec);
+}
+
 const char* state_name(RunState s) {
   switch (s) {
     case RunState::pending:
@@ -242,10 +255,12 @@ EnsembleCounts write_ensemble_csv(const Sweep& sweep, const std::string& dir) {
   for (const std::string& c : ensemble_columns()) text += (text.empty() ? "" : ",") + c;
   text += "\n";
   for (const RunSpec& run : sweep.runs) {
-    const RunRecord record = inspect(file_in(dir, run.name));
-    ++(record.state == RunState::finished ? counts.finished
-       : record.state == RunState::failed ? counts.failed
-                                          : counts.remaining);
+    const std::string path = file_in(dir, run.name);
+    const RunRecord record = inspect(path);
+    ++(stopped_short(record, path, run.config) ? counts.remaining
+       : record.state == RunState::finished    ? counts.finished
+       : record.state == RunState::failed      ? counts.failed
+                                               : counts.remaining);
     const std::vector<std::string> row = row_of(run, record);
     for (std::size_t k = 0; k < row.size(); ++k) {
       if (k > 0) text += ',';
@@ -276,17 +291,15 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
       std::lock_guard<std::mutex> guard(mutex);
       ++tally.skipped;
     };
-    if (before.state == RunState::finished ||
-        (before.state == RunState::failed && !options.retry_failed)) {
-      return skip();
-    }
+    const auto done = [&](const RunRecord& r) {
+      return (r.state == RunState::finished && !stopped_short(r, path, run.config)) ||
+             (r.state == RunState::failed && !options.retry_failed);
+    };
+    if (done(before)) return skip();
     FileLock claim(claim_path(dir, run), /*try_only=*/true);
     if (!claim.held()) return skip();  // another worker is running it
     before = inspect(path);            // it may have ended while we were looking
-    if (before.state == RunState::finished ||
-        (before.state == RunState::failed && !options.retry_failed)) {
-      return skip();
-    }
+    if (done(before)) return skip();
     std::error_code ec;
     if (before.state == RunState::failed) fs::remove(file_in(path, "error.txt"), ec);
 

@@ -8,7 +8,8 @@
 //
 // Runs' lengths are not known in advance, so the queue is dynamic: a worker asks it for the next
 // run when it is free. Started again, an ensemble skips finished (and failed) runs and resumes
-// interrupted ones from their checkpoints. A run claimed by another worker, process or MPI rank
+// interrupted ones from their checkpoints; a run that finished at an earlier run.t_max than the
+// sweep's (raised since) is continued from its last checkpoint to the sweep's. A run claimed by another worker, process or MPI rank
 // (its lock held) is skipped, so two ensembles on one directory never run the same run twice;
 // a lock dies with its process, so a killed worker's run is free to be resumed.
 #pragma once
@@ -70,7 +71,7 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
 struct EnsembleCounts {
   std::size_t finished = 0;
   std::size_t failed = 0;
-  std::size_t remaining = 0;  // pending or interrupted
+  std::size_t remaining = 0;  // pending, interrupted, or stopped short of the sweep's t_max
 };
 
 // Rewrites DIR/ensemble.csv from the run directories (atomically, under a lock shared by every

@@ -1,11 +1,12 @@
 // `flowarrest ensemble`: the same ensemble.csv rows (but for the wall-clock columns) from 1 worker,
 // 2 workers, two shards and `mpirun -n 2`; a SIGKILL mid-way and a second start lose, repeat and
-// restart no run; a failing run is recorded and does not stop the others; `flowarrest stats`
-// reads the result.
+// restart no run; a raised t_max continues the runs that stopped at the old one; a failing run
+// is recorded and does not stop the others; `flowarrest stats` reads the result.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -237,6 +238,58 @@ TEST(Ensemble, TwoEnsemblesOnOneDirectoryRunEachRunOnce) {
     ++costs;
   }
   EXPECT_EQ(costs, 6u);
+}
+
+// The sweep's run.t_max raised after its runs finished: started again, the ensemble continues
+// the runs that stopped at the old t_max from their last checkpoints, and ends as an ensemble run
+// to the new t_max from the start would; runs that stopped at arrest, and a run whose checkpoint
+// is gone, stay as they were.
+TEST(Ensemble, ARaisedTMaxContinuesTheRunsThatStoppedAtTheOldOne) {
+  test::ScratchDir dir("flowarrest-ensemble-test");
+  write_sweep(dir, "300.0");
+  const std::string sweep = dir / "sweep.toml";
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "long -j 2 -q", dir / "l.log"), 0);
+  write_sweep(dir, "150.0");
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "raised -j 2 -q", dir / "r.log"),
+            0);
+  const auto before = results(dir / "raised/ensemble.csv");
+  const std::size_t t_end = column(before, "t_end");
+  const std::size_t name = column(before, "run");
+  std::vector<std::string> short_runs;
+  for (std::size_t k = 1; k < before.size(); ++k) {
+    if (before[k][t_end] == "150") short_runs.push_back(before[k][name]);
+  }
+  ASSERT_GE(short_runs.size(), 2u) << "make more runs last to t_max";
+  // One of them loses its checkpoint (to save space, say).
+  const std::string kept = short_runs.back();
+  fs::remove(dir.path() / "raised" / kept / "checkpoint.bin");
+
+  write_sweep(dir, "300.0");
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "raised -j 2", dir / "again.log"),
+            0)
+      << test::file_bytes(dir / "again.log");
+  const auto after = results(dir / "raised/ensemble.csv");
+  const auto reference = results(dir / "long/ensemble.csv");
+  ASSERT_EQ(after.size(), reference.size());
+  for (std::size_t k = 1; k < after.size(); ++k) {
+    const std::string& run_name = after[k][name];
+    if (run_name == kept) {  // not started again: its row is the one before, but for the sweep's
+      auto row = after[k];   // t_max (its t_end, 150, is where its results are censored)
+      EXPECT_EQ(row[column(after, "t_max")], "300");
+      row[column(after, "t_max")] = "150";
+      EXPECT_EQ(row, before[k]);
+      continue;
+    }
+    EXPECT_EQ(after[k], reference[k]) << run_name;
+    EXPECT_EQ(test::file_bytes((dir.path() / "raised" / run_name / "timeseries.csv").string()),
+              test::file_bytes((dir.path() / "long" / run_name / "timeseries.csv").string()))
+        << run_name;
+    const auto performance = nlohmann::json::parse(
+        test::file_bytes((dir.path() / "raised" / run_name / "performance.json").string()));
+    const bool was_short =
+        std::find(short_runs.begin(), short_runs.end(), run_name) != short_runs.end();
+    EXPECT_EQ(performance["invocations"].get<int>(), was_short ? 2 : 1) << run_name;
+  }
 }
 
 TEST(Ensemble, AFailedRunIsRecordedAndTheOthersGoOn) {
