@@ -15,8 +15,11 @@ the rows' interval means l_*, and
 - for arrested runs without a shear drag, which cell mode carries the residual gamma_dot after the
   strain stopped (residual_modes.csv: the standard deviation of each component of L, the mean
   gamma_dot, rattler fraction, translational and rotational kinetic energy);
-- draws the arrest fraction against tau_a/p_a per drag and the back-dated arrest time against
-  t_c (PNG).
+- tests, per friction and pair of shear drags, whether the drag changes the outcome at the same
+  stress ratios (drag_effect.csv, drag_effect.md): the exact test conditional on each stress
+  ratio's margins (a Fisher test stratified by tau_a/p_a), on the net-strain criterion's arrests;
+- draws the arrest fraction against tau_a/p_a per drag, with 95% Clopper-Pearson intervals, and
+  the back-dated arrest time against t_c (PNG).
 
 Usage: /usr/bin/python3 python/arrest_study.py RUNS_DIR [--out DIR]
 """
@@ -29,6 +32,7 @@ import tempfile
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 L_COLUMNS = ["l_xx", "l_yy", "l_zz", "l_xy", "l_xz", "l_yz"]
 WINDOWS = [500.0, 1000.0, 2000.0, 4000.0]
@@ -116,13 +120,70 @@ def paper_arrested(row):
     return not (isinstance(row["t_c"], float) and math.isnan(row["t_c"]))
 
 
+def clopper_pearson(k, n, level=0.95):
+    """The exact (Clopper-Pearson) interval of a binomial fraction k / n."""
+    if n == 0:
+        return math.nan, math.nan
+    alpha = 1.0 - level
+    low = 0.0 if k == 0 else stats.beta.ppf(alpha / 2, k, n - k + 1)
+    high = 1.0 if k == n else stats.beta.ppf(1 - alpha / 2, k + 1, n - k)
+    return float(low), float(high)
+
+
+def stratified_exact_test(strata):
+    """Two-sided exact test of one group's successes against another's, conditional on each
+    stratum's margins. strata: (successes_a, runs_a, successes_b, runs_b) per stratum. Under the
+    null hypothesis (the same success probability for both groups within each stratum) group a's
+    successes in a stratum are hypergeometric given the stratum's totals; their sum over strata
+    has the convolution of those distributions. The p-value sums the probabilities of the totals
+    no more probable than the observed one (as Fisher's test; one stratum gives Fisher's p).
+    Returns (observed total of a, its expectation, p)."""
+    distribution = np.array([1.0])
+    low = 0
+    observed = expected = 0.0
+    for k_a, n_a, k_b, n_b in strata:
+        total, successes = n_a + n_b, k_a + k_b
+        support = np.arange(max(0, successes - n_b), min(n_a, successes) + 1)
+        pmf = stats.hypergeom.pmf(support, total, successes, n_a)
+        distribution = np.convolve(distribution, pmf)
+        low += int(support[0])
+        observed += k_a
+        expected += n_a * successes / total if total else 0.0
+    p_observed = distribution[int(observed) - low]
+    p = distribution[distribution <= p_observed * (1 + 1e-7)].sum()
+    return observed, expected, float(min(1.0, p))
+
+
+def drag_effect(e):
+    rows = []
+    for mu, g in e.groupby("mu_s"):
+        drags = sorted(g["shear_drag"].unique())
+        for i, a in enumerate(drags):
+            for b in drags[i + 1:]:
+                strata = []
+                for _, s in g[g["shear_drag"].isin([a, b])].groupby("tau_ratio"):
+                    ga, gb = s[s["shear_drag"] == a], s[s["shear_drag"] == b]
+                    if len(ga) and len(gb):
+                        strata.append((int((ga["outcome"] == "arrested").sum()), len(ga),
+                                       int((gb["outcome"] == "arrested").sum()), len(gb)))
+                observed, expected, p = stratified_exact_test(strata)
+                rows.append({"mu_s": mu, "drag_a": a, "drag_b": b, "stress_ratios": len(strata),
+                             "runs_a": sum(x[1] for x in strata),
+                             "arrested_a": int(observed), "expected_a_if_no_effect": expected,
+                             "runs_b": sum(x[3] for x in strata),
+                             "arrested_b": sum(x[2] for x in strata), "p_exact": p})
+    return pd.DataFrame(rows)
+
+
 def transition_table(e):
     rows = []
     for (mu, drag, tau), g in e.groupby(["mu_s", "shear_drag", "tau_ratio"]):
         net = g[g["outcome"] == "arrested"]
+        low, high = clopper_pearson(len(net), len(g))
         rows.append({
             "mu_s": mu, "shear_drag": drag, "tau_ratio": tau, "runs": len(g),
-            "arrested_net": len(net), "arrested_paper": int(g["t_c"].notna().sum()),
+            "arrested_net": len(net), "fraction_low": low, "fraction_high": high,
+            "arrested_paper": int(g["t_c"].notna().sum()),
             "flowing": int((g["outcome"] == "flowing").sum()),
             "undecided": int((g["outcome"] == "undecided").sum()),
             "t_stop_median": net["t_stop"].median(), "t_arrest_median": net["t_arrest"].median(),
@@ -212,8 +273,10 @@ def figures(table, e, out):
     for ax, mu in zip(axes, sorted(table["mu_s"].unique())):
         for drag, g in table[table["mu_s"] == mu].groupby("shear_drag"):
             g = g.sort_values("tau_ratio")
-            ax.plot(g["tau_ratio"], g["arrested_net"] / g["runs"], "o-",
-                    label=f"shear drag {drag:g}, net-strain")
+            fraction = g["arrested_net"] / g["runs"]
+            ax.errorbar(g["tau_ratio"], fraction,
+                        yerr=[fraction - g["fraction_low"], g["fraction_high"] - fraction],
+                        fmt="o-", capsize=3, label=f"shear drag {drag:g}, net-strain (95% CI)")
             ax.plot(g["tau_ratio"], g["arrested_paper"] / g["runs"], "x--",
                     label=f"shear drag {drag:g}, paper's t_c")
         ax.set_xlabel(r"$\tau_a/p_a$")
@@ -257,17 +320,20 @@ def main():
     table = transition_table(e)
     grid = criterion_grid(histories)
     modes = residual_modes(e)
+    drag = drag_effect(e)
     for name, frame in [("transition", table), ("criterion_grid", grid),
-                        ("residual_modes", modes)]:
+                        ("residual_modes", modes), ("drag_effect", drag)]:
         write_atomically(os.path.join(out, name + ".csv"),
                          lambda p, f=frame: f.to_csv(p, index=False, float_format="%.6g"))
-    write_atomically(os.path.join(out, "transition.md"),
-                     lambda p: open(p, "w").write(markdown_table(table)))
+    for name, frame in [("transition", table), ("drag_effect", drag)]:
+        write_atomically(os.path.join(out, name + ".md"),
+                         lambda p, f=frame: open(p, "w").write(markdown_table(f)))
     e.drop(columns=["path"]).to_csv(os.path.join(out, "runs.csv"), index=False,
                                     float_format="%.8g")
     figures(table, e, out)
     print(table.to_string(index=False))
     print(grid.to_string(index=False))
+    print(drag.to_string(index=False))
 
 
 if __name__ == "__main__":
