@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -33,6 +34,7 @@ struct EnsembleCommandOptions {
   std::size_t limit = 0;    // 0: every run
   bool retry_failed = false;
   bool quiet = false;
+  bool dry_run = false;
 };
 
 struct StatsOptions {
@@ -66,6 +68,28 @@ void record_sweep(const std::string& sweep, const std::string& dir) {
                         [&](std::ostream& out) { out << text; });
 }
 
+// --dry-run: what the ensemble would do with each run, on stdout; nothing is written.
+void print_plan(const Sweep& sweep, const std::string& dir, WorkQueue& queue, bool retry_failed) {
+  const std::vector<PlannedRun> plan = plan_ensemble(sweep, dir, queue, retry_failed);
+  std::map<PlannedAction, std::size_t> counts;
+  for (const PlannedRun& p : plan) {
+    ++counts[p.action];
+    if (p.action == PlannedAction::done) continue;
+    std::string detail;
+    if (p.action == PlannedAction::extend || p.action == PlannedAction::resume) {
+      detail = fmt::format(" (t = {:.6g} -> {:.6g})", p.t, p.run->config.run.t_max);
+    }
+    fmt::print("{:<8} {}{}\n", to_string(p.action), p.run->name, detail);
+  }
+  fmt::print(
+      "flowarrest ensemble --dry-run: {} runs in {}: {} to start, {} to resume, {} to extend to "
+      "a raised run.t_max, {} to retry, {} done, {} failed (skipped), {} claimed by a running "
+      "worker\n",
+      plan.size(), dir, counts[PlannedAction::start], counts[PlannedAction::resume],
+      counts[PlannedAction::extend], counts[PlannedAction::retry], counts[PlannedAction::done],
+      counts[PlannedAction::failed], counts[PlannedAction::claimed]);
+}
+
 void ensemble(const EnsembleCommandOptions& o) {
   Sweep sweep = read_sweep_file(o.sweep);  // every run's config checked before any runs
   // The first runs only (seeds are outermost: about as many seeds of every group).
@@ -75,6 +99,13 @@ void ensemble(const EnsembleCommandOptions& o) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     throw InputError("--out", dir, "exists and is not a directory");
+  }
+  if (o.dry_run) {
+    const auto [k, m] =
+        o.shard.empty() ? std::pair<std::size_t, std::size_t>{0, 1} : parse_shard(o.shard);
+    StridedQueue queue(sweep.runs.size(), k, m);
+    print_plan(sweep, dir, queue, o.retry_failed);
+    return;
   }
   fs::create_directories(dir);
 
@@ -166,6 +197,9 @@ void add_ensemble_commands(CLI::App& app) {
       "only the first N runs of the sweep this time (the sweep's order: seeds outermost)");
   c->add_flag("--retry-failed", e->retry_failed, "run again the runs that failed before");
   c->add_flag("-q,--quiet", e->quiet, "no progress lines on stderr");
+  c->add_flag("--dry-run", e->dry_run,
+              "list what would be done with each run (start, resume, extend to a raised "
+              "run.t_max, retry) and exit, writing nothing");
   c->callback([e] { ensemble(*e); });
 
   auto s = std::make_shared<StatsOptions>();

@@ -56,6 +56,15 @@ class FileLock {
   int fd_ = -1;
 };
 
+// Whether a worker holds the lock file at `path` now (without creating the file).
+bool held_by_someone(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) return false;  // never claimed
+  const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);  // releases the lock if this call took it
+  return held;
+}
+
 std::string claim_path(const std::string& dir, const RunSpec& run) {
   std::string flat = run.name;
   for (char& c : flat) {
@@ -232,6 +241,50 @@ std::optional<std::size_t> StridedQueue::next() {
   const std::size_t index = shard_ + k * shards_;
   if (index >= size_) return std::nullopt;
   return index;
+}
+
+const char* to_string(PlannedAction action) {
+  switch (action) {
+    case PlannedAction::start:
+      return "start";
+    case PlannedAction::resume:
+      return "resume";
+    case PlannedAction::extend:
+      return "extend";
+    case PlannedAction::retry:
+      return "retry";
+    case PlannedAction::done:
+      return "done";
+    case PlannedAction::failed:
+      return "failed";
+    case PlannedAction::claimed:
+      return "claimed";
+  }
+  return "unknown";
+}
+
+std::vector<PlannedRun> plan_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue& queue,
+                                      bool retry_failed) {
+  std::vector<PlannedRun> plan;
+  while (const auto index = queue.next()) {
+    const RunSpec& run = sweep.runs.at(*index);
+    const std::string path = file_in(dir, run.name);
+    const RunRecord r = inspect(path);
+    PlannedRun p{&run, PlannedAction::start};
+    const nlohmann::json& t = at(r.summary, {"t"});
+    if (t.is_number()) p.t = t.get<double>();
+    if (held_by_someone(claim_path(dir, run))) {
+      p.action = PlannedAction::claimed;
+    } else if (r.state == RunState::failed) {
+      p.action = retry_failed ? PlannedAction::retry : PlannedAction::failed;
+    } else if (r.state == RunState::finished) {
+      p.action = stopped_short(r, path, run.config) ? PlannedAction::extend : PlannedAction::done;
+    } else if (r.state == RunState::started) {
+      p.action = PlannedAction::resume;
+    }
+    plan.push_back(p);
+  }
+  return plan;
 }
 
 const std::vector<std::string>& ensemble_columns() {

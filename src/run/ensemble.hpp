@@ -9,9 +9,10 @@
 // Runs' lengths are not known in advance, so the queue is dynamic: a worker asks it for the next
 // run when it is free. Started again, an ensemble skips finished (and failed) runs and resumes
 // interrupted ones from their checkpoints; a run that finished at an earlier run.t_max than the
-// sweep's (raised since) is continued from its last checkpoint to the sweep's. A run claimed by another worker, process or MPI rank
-// (its lock held) is skipped, so two ensembles on one directory never run the same run twice;
-// a lock dies with its process, so a killed worker's run is free to be resumed.
+// sweep's (raised since) is continued from its last checkpoint to the sweep's. A run claimed by
+// another worker, process or MPI rank (its lock held) is skipped, so two ensembles on one directory
+// never run the same run twice; a lock dies with its process, so a killed worker's run is free to
+// be resumed.
 #pragma once
 
 #include <atomic>
@@ -67,6 +68,29 @@ using EnsembleLog = std::function<void(const std::string&)>;
 EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue& queue,
                            const EnsembleOptions& options,
                            const std::function<bool()>& stop_requested, const EnsembleLog& log);
+
+// What run_ensemble() would do with a run, as the directory stands.
+enum class PlannedAction {
+  start,    // never started, or killed before its first checkpoint
+  resume,   // interrupted: goes on from its checkpoint
+  extend,   // finished at an earlier run.t_max than the sweep's: continued to the sweep's
+  retry,    // failed, and retry_failed asked
+  done,     // finished (skipped)
+  failed,   // failed (skipped)
+  claimed,  // being run now by another worker, process or rank (skipped)
+};
+const char* to_string(PlannedAction action);
+
+struct PlannedRun {
+  const RunSpec* run;
+  PlannedAction action;
+  double t = 0.0;  // where an interrupted or extended run stands
+};
+
+// The plan of run_ensemble() for the queue's runs of the sweep in `dir`, read without writing
+// anything (`flowarrest ensemble --dry-run`). The queue is drawn to its end.
+std::vector<PlannedRun> plan_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue& queue,
+                                      bool retry_failed);
 
 struct EnsembleCounts {
   std::size_t finished = 0;

@@ -2,7 +2,9 @@
 // 2 workers, two shards and `mpirun -n 2`; a SIGKILL mid-way and a second start lose, repeat and
 // restart no run; a raised t_max continues the runs that stopped at the old one; a failing run
 // is recorded and does not stop the others; `flowarrest stats` reads the result.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -259,12 +261,40 @@ TEST(Ensemble, ARaisedTMaxContinuesTheRunsThatStoppedAtTheOldOne) {
   for (std::size_t k = 1; k < before.size(); ++k) {
     if (before[k][t_end] == "150") short_runs.push_back(before[k][name]);
   }
-  ASSERT_GE(short_runs.size(), 2u) << "make more runs last to t_max";
+  ASSERT_GE(short_runs.size(), 3u) << "make more runs last to t_max";
   // One of them loses its checkpoint (to save space, say).
   const std::string kept = short_runs.back();
   fs::remove(dir.path() / "raised" / kept / "checkpoint.bin");
 
   write_sweep(dir, "300.0");
+  // --dry-run says so, and writes nothing; a run whose claim a worker holds (here: this test) is
+  // listed as claimed.
+  const std::string csv_before = test::file_bytes(dir / "raised/ensemble.csv");
+  const std::string busy = short_runs.front();
+  std::string claim = busy;
+  std::replace(claim.begin(), claim.end(), '/', '+');
+  const int claim_fd =
+      ::open((dir.path() / "raised/.claims" / (claim + ".lock")).c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(claim_fd, 0);
+  ASSERT_EQ(::flock(claim_fd, LOCK_EX), 0);
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "raised --dry-run", dir / "d.log"),
+            0);
+  ::close(claim_fd);
+  const std::string plan = test::file_bytes(dir / "d.log");
+  for (const std::string& name : short_runs) {
+    const std::string line =
+        name == kept ? name : (name == busy ? "claimed  " : "extend   ") + name;
+    EXPECT_EQ(plan.find(line) != std::string::npos, name != kept) << line << "\n" << plan;
+  }
+  EXPECT_NE(plan.find(std::to_string(short_runs.size() - 2) + " to extend"), std::string::npos)
+      << plan;
+  EXPECT_EQ(test::file_bytes(dir / "raised/ensemble.csv"), csv_before);
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "none --dry-run", dir / "n.log"),
+            0);
+  EXPECT_NE(test::file_bytes(dir / "n.log").find("6 to start"), std::string::npos)
+      << test::file_bytes(dir / "n.log");
+  EXPECT_FALSE(fs::exists(dir / "none"));
+
   ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "raised -j 2", dir / "again.log"),
             0)
       << test::file_bytes(dir / "again.log");
