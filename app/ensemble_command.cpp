@@ -77,7 +77,9 @@ void print_plan(const Sweep& sweep, const std::string& dir, WorkQueue& queue, bo
     if (p.action == PlannedAction::done) continue;
     std::string detail;
     if (p.action == PlannedAction::extend || p.action == PlannedAction::resume) {
-      detail = fmt::format(" (t = {:.6g} -> {:.6g})", p.t, p.run->config.run.t_max);
+      detail = fmt::format(" ({} -> {:.6g})",
+                           p.t ? fmt::format("t = {:.6g}", *p.t) : "its last checkpoint",
+                           p.run->config.run.t_max);
     }
     fmt::print("{:<8} {}{}\n", to_string(p.action), p.run->name, detail);
   }

@@ -270,9 +270,10 @@ std::vector<PlannedRun> plan_ensemble(const Sweep& sweep, const std::string& dir
     const RunSpec& run = sweep.runs.at(*index);
     const std::string path = file_in(dir, run.name);
     const RunRecord r = inspect(path);
-    PlannedRun p{&run, PlannedAction::start};
+    PlannedRun p{&run, PlannedAction::start, std::nullopt};
     const nlohmann::json& t = at(r.summary, {"t"});
-    if (t.is_number()) p.t = t.get<double>();
+    const std::string status = r.summary.is_object() ? r.summary.value("status", "") : "";
+    if (t.is_number() && (status == "interrupted" || status == "finished")) p.t = t.get<double>();
     if (held_by_someone(claim_path(dir, run))) {
       p.action = PlannedAction::claimed;
     } else if (r.state == RunState::failed) {
@@ -360,6 +361,10 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
       std::lock_guard<std::mutex> guard(mutex);
       ++running;
     }
+    // A finished run to be continued to a raised t_max that cannot be (its checkpoint unreadable,
+    // or the sweep now differs from it in a key that cannot change on resume) keeps its results:
+    // no error.txt, which would hide them; the failure is reported, and tried again next time.
+    const bool extending = stopped_short(before, path, run.config);
     std::string line;
     bool failed = false, interrupted = false;
     try {
@@ -386,8 +391,13 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
                           at(result.performance, {"wall_seconds"}).get<double>());
     } catch (const std::exception& e) {
       failed = true;
-      write_error(path, e.what());
-      line = fmt::format("{}: failed: {}", run.name, e.what());
+      if (extending) {
+        line = fmt::format("{}: cannot be continued to t_max = {} (its results stay): {}", run.name,
+                           run.config.run.t_max, e.what());
+      } else {
+        write_error(path, e.what());
+        line = fmt::format("{}: failed: {}", run.name, e.what());
+      }
     }
     const EnsembleCounts counts = write_ensemble_csv(sweep, dir);
 

@@ -84,7 +84,9 @@ const char* to_string(PlannedAction action);
 struct PlannedRun {
   const RunSpec* run;
   PlannedAction action;
-  double t = 0.0;  // where an interrupted or extended run stands
+  // Where the run stood at its last summary (interrupted or finished); none when it has none (a
+  // run killed before writing one goes on from its last checkpoint all the same).
+  std::optional<double> t;
 };
 
 // The plan of run_ensemble() for the queue's runs of the sweep in `dir`, read without writing

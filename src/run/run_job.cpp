@@ -72,7 +72,11 @@ JobResult resume_job(const RunConfig& config, Checkpoint checkpoint, const std::
   const std::uint64_t timeseries_bytes = checkpoint.timeseries_bytes;
   Protocol protocol(config, std::move(checkpoint));
   if (const auto stop = protocol.finished()) {
-    if (auto summary = RunDirectory::read_finished_summary(path)) {
+    // The summary must be that of this checkpoint's step: a run killed between its last
+    // checkpoint and its summary (when continued to a raised t_max) still has the summary of its
+    // earlier end, and is finished again below, writing its files, without a step.
+    auto summary = RunDirectory::read_finished_summary(path);
+    if (summary && (!summary->contains("step") || (*summary)["step"] == protocol.step())) {
       nlohmann::json performance = RunDirectory::read_performance(path, *summary);
       return JobResult{*stop, std::move(*summary), std::move(performance), path,
                        /*already_finished=*/true};

@@ -45,8 +45,8 @@ JobResult start_job(const RunConfig& config, const std::string& path, bool overw
 
 // Continues the run in `path` from its checkpoint with `config` (from resume_config()). A run
 // that had finished (its checkpoint is at its stop under `config`, and its summary.json says
-// "finished") is left as it is: its files, the checkpoint's wall-clock record included, are
-// not rewritten.
+// "finished" at the checkpoint's step) is left as it is: its files, the checkpoint's wall-clock
+// record included, are not rewritten.
 JobResult resume_job(const RunConfig& config, Checkpoint checkpoint, const std::string& path,
                      ProtocolObserver* extra, const StopRequest& stop_requested);
 

@@ -286,12 +286,13 @@ TEST(Ensemble, ARaisedTMaxContinuesTheRunsThatStoppedAtTheOldOne) {
         name == kept ? name : (name == busy ? "claimed  " : "extend   ") + name;
     EXPECT_EQ(plan.find(line) != std::string::npos, name != kept) << line << "\n" << plan;
   }
-  EXPECT_NE(plan.find(std::to_string(short_runs.size() - 2) + " to extend"), std::string::npos)
+  EXPECT_NE(plan.find(", " + std::to_string(short_runs.size() - 2) + " to extend"),
+            std::string::npos)
       << plan;
   EXPECT_EQ(test::file_bytes(dir / "raised/ensemble.csv"), csv_before);
   ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "none --dry-run", dir / "n.log"),
             0);
-  EXPECT_NE(test::file_bytes(dir / "n.log").find("6 to start"), std::string::npos)
+  EXPECT_NE(test::file_bytes(dir / "n.log").find(": 6 to start"), std::string::npos)
       << test::file_bytes(dir / "n.log");
   EXPECT_FALSE(fs::exists(dir / "none"));
 
@@ -320,6 +321,51 @@ TEST(Ensemble, ARaisedTMaxContinuesTheRunsThatStoppedAtTheOldOne) {
         std::find(short_runs.begin(), short_runs.end(), run_name) != short_runs.end();
     EXPECT_EQ(performance["invocations"].get<int>(), was_short ? 2 : 1) << run_name;
   }
+}
+
+// Continuing to a raised t_max, a run whose checkpoint cannot be read keeps its results (no
+// error.txt), and a run killed between its last checkpoint and its summary (simulated by putting
+// back the summary of its earlier end) is finished by the next start, not left stale.
+TEST(Ensemble, AContinuationThatFailsOrIsCutShortKeepsTheRunsResults) {
+  test::ScratchDir dir("flowarrest-ensemble-test");
+  write_sweep(dir, "300.0");
+  const std::string sweep = dir / "sweep.toml";
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "long -j 2 -q", dir / "l.log"), 0);
+  write_sweep(dir, "150.0");
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "e -j 2 -q", dir / "e.log"), 0);
+  const auto before = results(dir / "e/ensemble.csv");
+  const std::size_t name = column(before, "run"), t_max = column(before, "t_max");
+  std::vector<std::size_t> short_rows;
+  for (std::size_t k = 1; k < before.size(); ++k) {
+    if (before[k][column(before, "t_end")] == "150") short_rows.push_back(k);
+  }
+  ASSERT_GE(short_rows.size(), 2u) << "make more runs last to t_max";
+  const fs::path broken = dir.path() / "e" / before[short_rows[0]][name];
+  const fs::path cut = dir.path() / "e" / before[short_rows[1]][name];
+  test::write_text((broken / "checkpoint.bin").string(), "FLOWARREST-CHECKPOINT\nbroken");
+  const std::string old_summary = test::file_bytes((cut / "summary.json").string());
+
+  write_sweep(dir, "300.0");
+  EXPECT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "e -j 2", dir / "again.log"), 1);
+  const std::string log = test::file_bytes(dir / "again.log");
+  EXPECT_NE(log.find(before[short_rows[0]][name] + ": cannot be continued"), std::string::npos)
+      << log;
+  EXPECT_FALSE(fs::exists(broken / "error.txt"));
+  const auto reference = results(dir / "long/ensemble.csv");
+  auto kept = results(dir / "e/ensemble.csv")[short_rows[0]];
+  kept[t_max] = "150";
+  EXPECT_EQ(kept, before[short_rows[0]]) << "the unreadable run keeps its results";
+  EXPECT_EQ(results(dir / "e/ensemble.csv")[short_rows[1]], reference[short_rows[1]]);
+
+  test::write_text((cut / "summary.json").string(), old_summary);
+  EXPECT_EQ(results(dir / "e/ensemble.csv")[short_rows[1]][column(before, "t_end")], "300")
+      << "ensemble.csv is rewritten only by the next start";
+  EXPECT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "e -j 2", dir / "third.log"), 1);
+  EXPECT_EQ(results(dir / "e/ensemble.csv")[short_rows[1]], reference[short_rows[1]])
+      << test::file_bytes(dir / "third.log");
+  EXPECT_EQ(test::file_bytes((cut / "timeseries.csv").string()),
+            test::file_bytes(
+                (dir.path() / "long" / before[short_rows[1]][name] / "timeseries.csv").string()));
 }
 
 TEST(Ensemble, AFailedRunIsRecordedAndTheOthersGoOn) {
