@@ -242,19 +242,28 @@ TEST(Ensemble, TwoEnsemblesOnOneDirectoryRunEachRunOnce) {
   EXPECT_EQ(costs, 6u);
 }
 
+// The sweep run to t_max = 300 in DIR/long (the reference) and to 150 in DIR/OUT, then set to 300
+// again: the rows of DIR/OUT before it is continued.
+std::vector<std::vector<std::string>> run_long_and_short(const test::ScratchDir& dir,
+                                                         const std::string& out) {
+  const std::string sweep = dir / "sweep.toml";
+  write_sweep(dir, "300.0");
+  EXPECT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "long -j 2 -q", dir / "l.log"), 0);
+  write_sweep(dir, "150.0");
+  EXPECT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / out + " -j 2 -q", dir / "s.log"),
+            0);
+  write_sweep(dir, "300.0");
+  return results(dir / (out + "/ensemble.csv"));
+}
+
 // The sweep's run.t_max raised after its runs finished: started again, the ensemble continues
 // the runs that stopped at the old t_max from their last checkpoints, and ends as an ensemble run
 // to the new t_max from the start would; runs that stopped at arrest, and a run whose checkpoint
 // is gone, stay as they were.
 TEST(Ensemble, ARaisedTMaxContinuesTheRunsThatStoppedAtTheOldOne) {
   test::ScratchDir dir("flowarrest-ensemble-test");
-  write_sweep(dir, "300.0");
   const std::string sweep = dir / "sweep.toml";
-  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "long -j 2 -q", dir / "l.log"), 0);
-  write_sweep(dir, "150.0");
-  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "raised -j 2 -q", dir / "r.log"),
-            0);
-  const auto before = results(dir / "raised/ensemble.csv");
+  const auto before = run_long_and_short(dir, "raised");
   const std::size_t t_end = column(before, "t_end");
   const std::size_t name = column(before, "run");
   std::vector<std::string> short_runs;
@@ -266,7 +275,6 @@ TEST(Ensemble, ARaisedTMaxContinuesTheRunsThatStoppedAtTheOldOne) {
   const std::string kept = short_runs.back();
   fs::remove(dir.path() / "raised" / kept / "checkpoint.bin");
 
-  write_sweep(dir, "300.0");
   // --dry-run says so, and writes nothing; a run whose claim a worker holds (here: this test) is
   // listed as claimed.
   const std::string csv_before = test::file_bytes(dir / "raised/ensemble.csv");
@@ -328,12 +336,8 @@ TEST(Ensemble, ARaisedTMaxContinuesTheRunsThatStoppedAtTheOldOne) {
 // back the summary of its earlier end) is finished by the next start, not left stale.
 TEST(Ensemble, AContinuationThatFailsOrIsCutShortKeepsTheRunsResults) {
   test::ScratchDir dir("flowarrest-ensemble-test");
-  write_sweep(dir, "300.0");
   const std::string sweep = dir / "sweep.toml";
-  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "long -j 2 -q", dir / "l.log"), 0);
-  write_sweep(dir, "150.0");
-  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "e -j 2 -q", dir / "e.log"), 0);
-  const auto before = results(dir / "e/ensemble.csv");
+  const auto before = run_long_and_short(dir, "e");
   const std::size_t name = column(before, "run"), t_max = column(before, "t_max");
   std::vector<std::size_t> short_rows;
   for (std::size_t k = 1; k < before.size(); ++k) {
@@ -345,7 +349,6 @@ TEST(Ensemble, AContinuationThatFailsOrIsCutShortKeepsTheRunsResults) {
   test::write_text((broken / "checkpoint.bin").string(), "FLOWARREST-CHECKPOINT\nbroken");
   const std::string old_summary = test::file_bytes((cut / "summary.json").string());
 
-  write_sweep(dir, "300.0");
   EXPECT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "e -j 2", dir / "again.log"), 1);
   const std::string log = test::file_bytes(dir / "again.log");
   EXPECT_NE(log.find(before[short_rows[0]][name] + ": cannot be continued"), std::string::npos)
