@@ -38,8 +38,8 @@ import sys
 
 import numpy as np
 from scipy import stats
-from statsmodels.duration.survfunc import SurvfuncRight, survdiff
 
+from compare_ensembles import arrest_time_comparison
 from study_output import number, show, write_atomically
 
 
@@ -201,24 +201,6 @@ def flowarrest_rows(directory, mu_s):
         return {}
     with open(path) as f:
         return {int(r["seed"]): r for r in csv.DictReader(f) if r["status"] == "finished"}
-
-
-def arrest_time_comparison(first, second):
-    """Kaplan-Meier median of each sample of (time, arrested) pairs, and the log-rank p-value.
-
-    A run that did not arrest is censored at its time (its end). A median not reached is inf.
-    """
-    medians = []
-    for sample in (first, second):
-        time = np.array([t for t, _ in sample], dtype=float)
-        event = np.array([1 if a else 0 for _, a in sample])
-        median = SurvfuncRight(time, event).quantile(0.5) if event.any() else math.nan
-        medians.append(math.inf if math.isnan(median) else float(median))
-    time = np.array([t for t, _ in first + second], dtype=float)
-    event = np.array([1 if a else 0 for _, a in first + second])
-    group = np.array([0] * len(first) + [1] * len(second))
-    _, p = survdiff(time, event, group)
-    return medians[0], medians[1], float(p)
 
 
 def mean_std(values):

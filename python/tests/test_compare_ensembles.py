@@ -1,0 +1,76 @@
+"""Tests of python/compare_ensembles.py on synthetic ensemble.csv files.
+
+Run from the repository root: /usr/bin/python3 -m unittest discover -s python/tests -v
+"""
+import csv
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+from scipy import stats
+
+PYTHON_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCRIPT = os.path.join(PYTHON_DIR, "compare_ensembles.py")
+COLUMNS = ["run", "group", "seed", "n", "mu_s", "tau_ratio", "p_a", "shear_drag", "volumetric_drag",
+           "status", "outcome", "t_c", "t_stop", "t_end", "values_at", "phi", "z", "z_nr", "mu", "a_c",
+           "a_n", "a_t", "a_star_sum"]
+
+
+def write_ensemble(directory, runs):
+    """runs: (outcome, t_stop, z) per run; a flowing run ends at 40000 and has no t_stop."""
+    os.makedirs(directory)
+    with open(os.path.join(directory, "ensemble.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, COLUMNS)
+        w.writeheader()
+        for seed, (outcome, t_stop, z) in enumerate(runs, 1):
+            arrested = outcome == "arrested"
+            w.writerow({"run": f"seed={seed}", "group": "n=1000", "seed": seed, "n": 1000, "mu_s": 1,
+                        "tau_ratio": 0.351, "p_a": 1e-4, "shear_drag": 0, "volumetric_drag": 0.002,
+                        "status": "finished", "outcome": outcome, "t_c": "",
+                        "t_stop": t_stop if arrested else "", "t_end": t_stop + 1000 if arrested else 40000,
+                        "values_at": "arrest" if arrested else "late", "phi": 0.588, "z": z, "z_nr": 4.2,
+                        "mu": 0.351, "a_c": 0.46, "a_n": 0.43, "a_t": 0.05, "a_star_sum": 1.1})
+
+
+class CompareEnsembles(unittest.TestCase):
+    def test_fractions_times_and_state(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            early = [("arrested", 1000.0 * k, 3.6 + 0.01 * k) for k in range(1, 11)]
+            late = [("arrested", 20000.0 + 1000.0 * k, 3.7 + 0.01 * k) for k in range(1, 4)] + \
+                   [("flowing", None, 2.6)] * 7
+            write_ensemble(os.path.join(tmp, "a"), early)
+            write_ensemble(os.path.join(tmp, "b"), late)
+            out = os.path.join(tmp, "cmp")
+            result = subprocess.run([sys.executable, SCRIPT, os.path.join(tmp, "a"), os.path.join(tmp, "b"),
+                                     "--out", out, "--labels", "early", "late"],
+                                    check=True, capture_output=True, text=True)
+            with open(f"{out}.md") as f:
+                text = f.read()
+            self.assertEqual(text, result.stdout.rstrip("\n") + "\n")
+            p_fisher = stats.fisher_exact([[10, 0], [3, 7]])[1]
+            self.assertIn(f"Arrested: 10 of 10 against 3 of 10 finished runs (Fisher's exact test p = {p_fisher:.2g})", text)
+            # A's median is the first time the survival falls below 1/2 (statsmodels' quantile): 6000;
+            # B's is not reached: 7 of its 10 runs were still flowing at their end.
+            self.assertRegex(text, r"\| t_stop \| 6000 \| not reached \| [0-9.e-]+ \|")
+            self.assertNotIn("| t_c |", text)  # neither ensemble has the paper's t_c
+            p_z = stats.mannwhitneyu([3.6 + 0.01 * k for k in range(1, 11)], [3.7 + 0.01 * k for k in range(1, 4)]).pvalue
+            self.assertIn(f"| z | 3.655 (10) | 3.72 (3) | {p_z:.2g} |", text)
+            self.assertTrue(os.path.exists(f"{out}.png"))
+
+    def test_an_ensemble_without_finished_runs_is_an_error(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            write_ensemble(os.path.join(tmp, "a"), [("arrested", 1000.0, 3.6)])
+            os.makedirs(os.path.join(tmp, "b"))
+            with open(os.path.join(tmp, "b", "ensemble.csv"), "w") as f:
+                f.write(",".join(COLUMNS) + "\n")
+            result = subprocess.run([sys.executable, SCRIPT, os.path.join(tmp, "a"), os.path.join(tmp, "b"),
+                                     "--out", os.path.join(tmp, "cmp")], capture_output=True, text=True)
+            self.assertNotEqual(result.returncode, 0)
+            self.assertIn("has no finished run", result.stderr)
+            self.assertFalse(os.path.exists(os.path.join(tmp, "cmp.md")))
+
+
+if __name__ == "__main__":
+    unittest.main()
