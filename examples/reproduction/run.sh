@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The paper's Fig. 6 arrest ensembles at N = 1000 (docs/reproduction.md), with the paper's set-up
-# and with the engine's defaults, then at N = 3000 with the paper's set-up, as resumable
-# ensembles, then their statistics and figures
-# (ensemble.csv, stats.json, stats.md and the PNGs, beside the runs in RUNS_DIR/<ensemble>/).
+# The paper's Fig. 6 arrest ensembles (docs/reproduction.md), as resumable ensembles, then their
+# statistics and figures (ensemble.csv, stats.json, stats.md and the PNGs, beside the runs in
+# RUNS_DIR/<ensemble>/): at N = 1000 with the paper's set-up and with the engine's defaults, at
+# N = 3000 with both, and, only when --only names them, at the paper's N = 10^4 (hours per run).
 # Usage: examples/reproduction/run.sh [-j K] [--limit N] [--only PATTERN] [RUNS_DIR]
 #   --limit: the first N runs of each sweep this time; --only: the ensembles whose name matches
-#   the shell pattern (e.g. '*n3000*'); RUNS_DIR: studies/reproduction by default, kept in the
-#   repository without the runs' bulky files, see .gitignore, so that a fresh clone goes on
+#   the shell pattern (e.g. '*n3000*'; 'fig6_paper_n10000*' for the N = 10^4 ones); RUNS_DIR:
+#   studies/reproduction by default, kept in the repository without the runs' bulky files, see
+#   .gitignore, so that a fresh clone goes on
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../.." && pwd)
@@ -17,11 +18,13 @@ while [ "${1:-}" = "-j" ] || [ "${1:-}" = "--limit" ] || [ "${1:-}" = "--only" ]
 done
 out=${1:-$repo/studies/reproduction}
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
-for setup in paper defaults paper_n3000; do
+for setup in paper defaults paper_n3000 defaults_n3000 paper_n10000; do
   for mu in 1 0.001; do
     name=fig6_${setup}_mu$mu
     # shellcheck disable=SC2254
     case $name in $only) ;; *) continue ;; esac
+    # The N = 10^4 ensembles are days of machine time: run only when the pattern names n10000.
+    [[ $setup == paper_n10000 && $only != *n10000* ]] && continue
     "$fa" ensemble "$here/$name.toml" --out "$out/$name" "${jobs[@]}"
     "$fa" stats "$out/$name" > /dev/null
   done
