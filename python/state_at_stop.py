@@ -39,22 +39,23 @@ QUANTITIES = ["phi", "z", "mu", "a_c", "a_n", "a_t"]
 
 
 def row_at(times, t):
-    """Index of the output row at time t (the rows are every output interval; t is one of them)."""
+    """Index of the output row at time t (t_stop and t_c are row times, to round-off)."""
     k = int(np.argmin(np.abs(np.asarray(times) - t)))
-    spacing = times[1] - times[0] if len(times) > 1 else 0.0
-    if abs(times[k] - t) > 0.5 * spacing + 1e-9:
+    if abs(times[k] - t) > 1e-6 * max(1.0, abs(t)):
         raise ValueError(f"no output row at t = {t} (nearest {times[k]})")
     return k
 
 
 def flowarrest_run(run_dir):
-    """(run, t_stop, t_c, {quantity: (at t_stop, at t_c)}) of an arrested run, or None."""
+    """(t_stop, t_c, {quantity: (at t_stop, at t_c)}) of an arrested run, or why it has none."""
     with open(os.path.join(run_dir, "summary.json")) as f:
         summary = json.load(f)
     arrest = summary.get("arrest") or {}
     t_stop, t_c = arrest.get("t_stop"), arrest.get("t_c")
+    if summary.get("outcome") != "arrested":
+        return "runs not arrested"
     if t_stop is None or t_c is None:
-        return None
+        return "arrested runs without the paper's t_c" if t_stop is not None else "arrested runs without t_stop"
     series_path = os.path.join(run_dir, "timeseries.csv")
     if not os.path.exists(series_path):
         sys.exit(f"state_at_stop.py: {series_path} is missing (the run directories are not "
@@ -72,7 +73,7 @@ def lammps_run(run_dir):
         summary = json.load(f)
     t_stop, t_c = summary.get("t_stop"), summary.get("t_c")
     if t_stop is None or t_c is None:
-        return None
+        return "runs not arrested"
     rows = lammps_arrest.read_series(os.path.join(run_dir, "series.txt"))
     volume_solid = lammps_arrest.solid_volume(os.path.join(run_dir, "start.data"))
     n, dt = summary["n"], summary["dt"]
@@ -106,14 +107,15 @@ def table(runs):
     return out.getvalue()
 
 
-def summary(title, runs):
+def summary(title, runs, skipped):
     """The markdown summary of the runs: each quantity at both times and the paired change."""
     delays = np.array([t_c - t_stop for _, (t_stop, t_c, _) in runs])
+    left_out = "".join(f" {count} {why}, left out." for why, count in sorted(skipped.items()) if count)
     lines = [
         f"# {title}: the state at t_stop and at t_c",
         "",
         f"{len(runs)} arrested runs; t_c - t_stop: median {np.median(delays):.0f}, "
-        f"range {delays.min():.0f} - {delays.max():.0f} tau0. Written by python/state_at_stop.py.",
+        f"range {delays.min():.0f} - {delays.max():.0f} tau0.{left_out} Written by python/state_at_stop.py.",
         "",
         "| quantity | at t_stop: mean | sd | at t_c: mean | sd | change t_stop -> t_c: mean | se "
         "| Spearman r of the change with t_c - t_stop | p |",
@@ -122,7 +124,13 @@ def summary(title, runs):
     for q in QUANTITIES:
         stop = np.array([values[q][0] for _, (_, _, values) in runs])
         at_c = np.array([values[q][1] for _, (_, _, values) in runs])
-        if np.isnan(stop).any() or len(runs) < 3:
+        if len(runs) < 3:
+            lines.append(f"| {q} | {len(runs)} runs: too few for the table |  |  |  |  |  |  |  |")
+            continue
+        if np.isnan(stop).all() and np.isnan(at_c).all():
+            continue  # not measured by this engine (LAMMPS' a_t)
+        if np.isnan(stop).any() or np.isnan(at_c).any():
+            lines.append(f"| {q} | not a number in some run |  |  |  |  |  |  |  |")
             continue
         change = at_c - stop
         r, p = stats.spearmanr(change, delays)
@@ -133,12 +141,12 @@ def summary(title, runs):
     return "\n".join(lines) + "\n"
 
 
-def write(directory, stem, title, runs):
+def write(directory, stem, title, runs, skipped):
     if not runs:
-        print(f"state_at_stop.py: {directory}: no arrested run with t_stop", file=sys.stderr)
-        return
+        sys.exit(f"state_at_stop.py: {directory}: no arrested run with both t_stop and t_c "
+                 f"({', '.join(f'{k}: {v}' for k, v in sorted(skipped.items()))})")
     write_atomically(os.path.join(directory, f"{stem}.csv"), table(runs))
-    text = summary(title, runs)
+    text = summary(title, runs, skipped)
     write_atomically(os.path.join(directory, f"{stem}.md"), text)
     print(text)
 
@@ -154,22 +162,26 @@ def main():
         summaries = sorted(glob.glob(os.path.join(directory, "**", "summary.json"), recursive=True))
         if not summaries:
             sys.exit(f"state_at_stop.py: {directory} has no run (no summary.json under it)")
-        runs = []
+        runs, skipped = [], {}
         for path in summaries:
             run_dir = os.path.dirname(path)
             result = flowarrest_run(run_dir)
-            if result is not None:
+            if isinstance(result, str):
+                skipped[result] = skipped.get(result, 0) + 1
+            else:
                 runs.append((os.path.relpath(run_dir, directory), result))
-        write(directory, "state_at_stop", os.path.basename(os.path.normpath(directory)), runs)
+        write(directory, "state_at_stop", os.path.basename(os.path.normpath(directory)), runs, skipped)
     if args.lammps:
         for mu_dir in sorted(glob.glob(os.path.join(args.lammps, "mu_s=*"))):
             mu = os.path.basename(mu_dir).split("=", 1)[1]
-            runs = []
+            runs, skipped = [], {}
             for path in sorted(glob.glob(os.path.join(mu_dir, "seed=*", "summary.json"))):
                 result = lammps_run(os.path.dirname(path))
-                if result is not None:
+                if isinstance(result, str):
+                    skipped[result] = skipped.get(result, 0) + 1
+                else:
                     runs.append((os.path.basename(os.path.dirname(path)), result))
-            write(args.lammps, f"state_at_stop_mu{mu}", f"LAMMPS, mu_s = {mu}", runs)
+            write(args.lammps, f"state_at_stop_mu{mu}", f"LAMMPS, mu_s = {mu}", runs, skipped)
 
 
 if __name__ == "__main__":

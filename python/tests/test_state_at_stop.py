@@ -6,6 +6,7 @@ values the script picks at t_stop and t_c, and their paired change, are known ex
 """
 import csv
 import json
+import math
 import os
 import subprocess
 import sys
@@ -24,7 +25,7 @@ def write_run(directory, t_stop, t_c, z_rise):
     os.makedirs(directory)
     arrest = {"t_stop": t_stop, "t_c": t_c} if t_c is not None else {"t_stop": None, "t_c": None}
     with open(os.path.join(directory, "summary.json"), "w") as f:
-        json.dump({"arrest": arrest}, f)
+        json.dump({"outcome": "arrested" if t_c is not None else "flowing", "arrest": arrest}, f)
     with open(os.path.join(directory, "timeseries.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["step", "t"] + state_at_stop.QUANTITIES)
@@ -49,9 +50,34 @@ class StateAtStop(unittest.TestCase):
             self.assertAlmostEqual(float(rows[1]["a_c_c"]), 0.45)
             with open(os.path.join(tmp, "state_at_stop.md")) as f:
                 text = f.read()
-            z_row = next(line for line in text.splitlines() if line.startswith("| z |"))
-            self.assertIn("| +0.03 |", z_row)  # the mean of 0.02, 0.04, 0.03
+            z_row = [c.strip() for c in next(line for line in text.splitlines() if line.startswith("| z |")).split("|")]
+            # The changes 0.02, 0.04, 0.03 against delays 400, 600, 300: mean 0.03, se 0.01/sqrt(3);
+            # ranks (1, 3, 2) against (2, 3, 1): Spearman r = 1 - 6 * 2 / (3 * 8) = 0.5.
+            self.assertEqual(z_row[6], "+0.03")
+            self.assertEqual(z_row[7], f"{0.01 / math.sqrt(3):.2g}")
+            self.assertEqual(z_row[8], "0.50")
             self.assertIn("3 arrested runs", text)
+            self.assertIn("1 runs not arrested, left out.", text)
+
+    def test_lammps_runs_on_flowarrest_clock(self):
+        import test_lammps_arrest as lt
+        with tempfile.TemporaryDirectory() as tmp:
+            run = os.path.join(tmp, "mu_s=1", "seed=0001")
+            os.makedirs(run)
+            with open(os.path.join(run, "start.data"), "w") as f:
+                f.write(lt.DATA)
+            # LAMMPS' step s is flowarrest's time (s + 1) dt: steps 249 and 499 are t = 5 and 10.
+            with open(os.path.join(run, "series.txt"), "w") as f:
+                f.write("# fix print\n")
+                for step, contacts in ((-1, 2.0), (249, 3.0), (499, 4.0)):
+                    f.write(lt.line(step, 1e-10, contacts=contacts) + "\n")
+            with open(os.path.join(run, "summary.json"), "w") as f:
+                json.dump({"t_stop": 5.0, "t_c": 10.0, "n": 2, "dt": 0.02}, f)
+            subprocess.run([sys.executable, SCRIPT, "--lammps", tmp], check=True, capture_output=True)
+            with open(os.path.join(tmp, "state_at_stop_mu1.csv")) as f:
+                row = next(csv.DictReader(f))
+            self.assertEqual((float(row["z_stop"]), float(row["z_c"])), (1.5, 2.0))
+            self.assertEqual(row["a_t_stop"], "nan")  # compute fabric's tangential tensor is not the paper's
 
     def test_a_time_without_an_output_row_is_an_error(self):
         with self.assertRaises(ValueError):
