@@ -5,11 +5,15 @@ For two `flowarrest ensemble` directories (say N = 1000 against N = 3000, or the
 drags against the engine's defaults) this writes what differs between them and how surely:
 - the arrested fraction of the finished runs, with Fisher's exact test;
 - the arrest times over every finished run, a run that did not arrest censored at its end
-  (t_end): Kaplan-Meier medians and the log-rank test, for t_stop (both criteria give it) and
-  for the paper's t_c where both ensembles have it;
+  (t_end): Kaplan-Meier medians and the log-rank test, for each arrest time that both ensembles
+  observe up to t_end: the paper's t_c (confirmed by its hold, 200 tau0, before t_end) where
+  both have it, the net-strain t_arrest where both use that criterion; t_stop, which both give
+  but back-dated (a run that did not arrest by t_end may have stopped long before it, and
+  censoring it at t_end would bias its ensemble late), only when neither has a censored run;
 - the state at arrest (phi, z, mu, a_c, a_n, a_t) over the arrested runs: medians and the
-  two-sided Mann-Whitney U test;
-and draws both Kaplan-Meier curves of t_stop on one figure.
+  two-sided Mann-Whitney U test (taken at t_c or at t_arrest as each ensemble's criterion says:
+  the table says so when the two differ);
+and draws both Kaplan-Meier curves of the first of those arrest times on one figure.
 
 Usage: /usr/bin/python3 python/compare_ensembles.py A B --out OUT [--labels LA LB]
   writes OUT.md and OUT.png (OUT without extension; its directory must exist).
@@ -63,6 +67,23 @@ def times(table, column):
     return out
 
 
+def comparable_times(fa, fb):
+    """The arrest times both ensembles observe up to their runs' ends, and those left out (why)."""
+    columns, left_out = [], []
+    arrested = [t[t["outcome"] == "arrested"] for t in (fa, fb)]
+    if all(len(a) and a["t_c"].notna().all() for a in arrested):
+        columns.append("t_c")
+    if all("criterion" in t.columns and (t["criterion"] == "net_strain").all() for t in (fa, fb)):
+        columns.append("t_arrest")
+    censored = sum(int((t["outcome"] != "arrested").sum()) for t in (fa, fb))
+    if censored == 0:
+        columns.append("t_stop")
+    else:
+        left_out.append(f"t_stop, back-dated, is not compared: {censored} runs did not arrest, and "
+                        "each may have stopped before its end")
+    return columns, left_out
+
+
 def show(x, digits=4):
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "-"
@@ -74,6 +95,7 @@ def compare(a, b, labels):
     arrested = [t[t["outcome"] == "arrested"] for t in (fa, fb)]
     counts = [[len(arrested[0]), len(fa) - len(arrested[0])], [len(arrested[1]), len(fb) - len(arrested[1])]]
     _, p_fisher = stats.fisher_exact(counts)
+    columns, left_out = comparable_times(fa, fb)
     lines = [
         f"# {labels[0]} against {labels[1]}", "",
         "Written by python/compare_ensembles.py.", "",
@@ -82,34 +104,44 @@ def compare(a, b, labels):
         "Arrest times over every finished run, a run that did not arrest censored at its end:", "",
         f"| time | {labels[0]}: Kaplan-Meier median | {labels[1]} | log-rank p |", "| --- | --- | --- | --- |",
     ]
-    for column in ("t_stop", "t_c"):
-        if column == "t_c" and not all(t["t_c"].notna().any() for t in arrested):
-            continue
+    for column in columns:
         ma, mb, p = arrest_time_comparison(times(fa, column), times(fb, column))
         lines.append(f"| {column} | {show(ma)} | {show(mb)} | {show(p, 2)} |")
-    lines += ["", "The state at arrest over the arrested runs (medians, and the two-sided Mann-Whitney U "
-              "test's p-value):", "", f"| quantity | {labels[0]} | {labels[1]} | p |", "| --- | --- | --- | --- |"]
+    if not columns:
+        lines.append("| - | no arrest time that both ensembles observe | | |")
+    lines += [""] + [f"({why}.)" for why in left_out] + ([""] if left_out else [])
+    lines += ["The state at arrest over the arrested runs (medians, and the two-sided Mann-Whitney U "
+              "test's p-value):", ""]
+    criteria = [sorted(set(t["criterion"])) if "criterion" in t.columns else ["?"] for t in (fa, fb)]
+    if criteria[0] != criteria[1]:
+        lines += [f"(Taken at each criterion's arrest: {', '.join(criteria[0])} in {labels[0]}, "
+                  f"{', '.join(criteria[1])} in {labels[1]}; t_c and t_arrest are thousands of tau0 "
+                  "apart where the cell's drag is weak, and the packing changes in between.)", ""]
+    lines += [f"| quantity | {labels[0]} | {labels[1]} | p |", "| --- | --- | --- | --- |"]
     for q in STATE:
         x, y = (t[q].dropna().to_numpy() for t in arrested)
         p = stats.mannwhitneyu(x, y).pvalue if len(x) and len(y) else math.nan
         lines.append(f"| {q} | {show(np.median(x) if len(x) else math.nan)} ({len(x)}) | "
                      f"{show(np.median(y) if len(y) else math.nan)} ({len(y)}) | {show(p, 2)} |")
-    return "\n".join(lines) + "\n", (fa, fb)
+    return "\n".join(lines) + "\n", (fa, fb), columns[0] if columns else None
 
 
-def figure(finished, labels, path):
+def figure(finished, labels, column, path):
     fig, ax = plt.subplots(figsize=(6, 4))
     for table, label in zip(finished, labels):
-        sample = times(table, "t_stop")
+        if column is None:
+            break
+        sample = times(table, column)
         time = np.array([t for t, _ in sample], dtype=float)
         event = np.array([1 if a else 0 for _, a in sample])
         if not event.any():
             ax.plot([0, time.max()], [1, 1], label=f"{label}: none arrested ({len(time)} runs)")
             continue
         s = SurvfuncRight(time, event)
-        ax.step(np.r_[0, s.surv_times], np.r_[1, s.surv_prob], where="post",
+        # The curve goes on flat to the last run's end, censored or not.
+        ax.step(np.r_[0, s.surv_times, time.max()], np.r_[1, s.surv_prob, s.surv_prob[-1]], where="post",
                 label=f"{label}: {event.sum()} of {len(time)} arrested")
-    ax.set_xlabel("t_stop / tau0")
+    ax.set_xlabel(f"{column or 'arrest time'} / tau0")
     ax.set_ylabel("fraction not yet arrested")
     ax.set_ylim(0, 1.05)
     ax.legend(fontsize=8)
@@ -131,9 +163,9 @@ def main():
     for d, t in zip((args.a, args.b), tables):
         if not (t["status"] == "finished").any():
             sys.exit(f"compare_ensembles.py: {d} has no finished run")
-    text, finished = compare(*tables, labels)
+    text, finished, column = compare(*tables, labels)
     write_atomically(f"{args.out}.md", text)
-    figure(finished, labels, f"{args.out}.png")
+    figure(finished, labels, column, f"{args.out}.png")
     print(text)
 
 
