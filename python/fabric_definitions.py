@@ -11,8 +11,11 @@ time-series row) and a few other readings of the paper's words:
 
 - "unweighted": the same sums without the 1 / (1 + A^c : n n) weights;
 - "f0 = <f^n>": the tensors divided by the plain mean of the normal forces;
-- "no rattlers": the contacts of the run's rattlers (spheres with fewer than its
-  measure.rattler_min_contacts contacts) left out.
+- "no rattlers": the contacts of the run's rattlers left out, found as the engine finds them
+  (docs/measurements.md): spheres with fewer than the run's measure.rattler_min_contacts
+  contacts with the remaining ones, removed repeatedly. (With k = 4 = d + 1 at mu_s = 1, whose
+  packings have z ~ 3.7, the removal cascades through the whole packing: the frictional runs use
+  k = 2.)
 
 Writes DIR/fabric_definitions.csv (one row per run) and DIR/fabric_definitions.md (the means).
 
@@ -82,6 +85,31 @@ VARIANTS = {
 }
 
 
+def rattlers(ids, least):
+    """The ids of the rattlers: repeatedly removed while they have fewer than `least` contacts with
+    the spheres that remain."""
+    neighbours = {}
+    for a, b in ids:
+        neighbours.setdefault(a, set()).add(b)
+        neighbours.setdefault(b, set()).add(a)
+    count = {k: len(v) for k, v in neighbours.items()}
+    removed, queue = set(), [k for k, c in count.items() if c < least]
+    while queue:
+        k = queue.pop()
+        if k in removed:
+            continue
+        removed.add(k)
+        for other in neighbours[k]:
+            if other not in removed:
+                count[other] -= 1
+                if count[other] < least:
+                    queue.append(other)
+    return removed
+
+
+TOLERANCE = 1e-8  # the engine's definitions recomputed here against its own time series
+
+
 def run_row(run_dir):
     with open(os.path.join(run_dir, "summary.json")) as f:
         summary = json.load(f)
@@ -98,16 +126,25 @@ def run_row(run_dir):
     for name, options in VARIANTS.items():
         keep = np.ones(len(fn), dtype=bool)
         if name == "no rattlers":
-            least = summary["config"]["measure"]["rattler_min_contacts"]
-            counts = np.bincount(ids.ravel())
-            keep = (counts[ids[:, 0]] >= least) & (counts[ids[:, 1]] >= least)
+            out = rattlers(ids, summary["config"]["measure"]["rattler_min_contacts"])
+            keep = np.array([a not in out and b not in out for a, b in ids], dtype=bool)
         values = anisotropies(fn[keep], force[keep], branch[keep], **options)
         for q, v in zip(("a_c", "a_n", "a_t"), values):
             row[f"{q} ({name})"] = v
-    with open(os.path.join(run_dir, "timeseries.csv")) as f:
-        last = list(csv.DictReader(f))[-1]
+    series = os.path.join(run_dir, "timeseries.csv")
+    if not os.path.exists(series):
+        sys.exit(f"fabric_definitions.py: {series} is missing (the run directories are not committed)")
+    with open(series) as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        sys.exit(f"fabric_definitions.py: {series} has no rows")
     for q in ("a_c", "a_n", "a_t"):
-        row[f"{q} (time series)"] = float(last[q])
+        row[f"{q} (time series)"] = float(rows[-1][q])
+        difference = abs(row[f"{q} (engine)"] - row[f"{q} (time series)"])
+        if not difference <= TOLERANCE:
+            sys.exit(f"fabric_definitions.py: {run_dir}: {q} recomputed from {os.path.basename(dumps[-1])} "
+                     f"is {row[f'{q} (engine)']:.10g}, the time series' last row {row[f'{q} (time series)']:.10g}: "
+                     "is the dump of the last row's step?")
     return row
 
 

@@ -42,6 +42,30 @@ class FabricDefinitions(unittest.TestCase):
         # With equal forces everywhere there is no anisotropy at all.
         self.assertAlmostEqual(fabric_definitions.anisotropies(*six_contacts(normal_x=1.0))[1], 0.0, places=14)
 
+    def test_the_weights_of_an_anisotropic_contact_set(self):
+        # Two contacts along each of +-x, one along each of +-y, +-z, all with normal force 1:
+        # R = diag(1/2, 1/4, 1/4), A^c = diag(5/4, -5/8, -5/8); the weights 1 / (1 + A^c:nn) are
+        # 4/9 along x and 8/3 along y, z, so H^n = diag(2/9, 2/3, 2/3), f0 = 14/9 and
+        # A^n = (15/2) dev(H^n) / f0 = diag(-10/7, 5/7, 5/7): invariant sqrt(75/49), against the
+        # stress (largest along x): negative. Unweighted, A^n would be A^c: +sqrt(75/64).
+        normals = [AXES[0], AXES[0], AXES[1], AXES[1], AXES[2], AXES[3], AXES[4], AXES[5]]
+        fn, branch = np.ones(8), np.array(normals)
+        a_c, a_n, _ = fabric_definitions.anisotropies(fn, branch.copy(), branch)
+        self.assertAlmostEqual(a_c, math.sqrt(75.0 / 64.0), places=13)
+        self.assertAlmostEqual(a_n, -math.sqrt(75.0 / 49.0), places=13)
+        self.assertAlmostEqual(fabric_definitions.anisotropies(fn, branch.copy(), branch, weighted=False)[1],
+                               math.sqrt(75.0 / 64.0), places=13)
+        # f0 = <f^n> = 1 instead of 14/9: A^n larger by 14/9.
+        self.assertAlmostEqual(fabric_definitions.anisotropies(fn, branch.copy(), branch, f0_mean=True)[1],
+                               -14.0 / 9.0 * math.sqrt(75.0 / 49.0), places=13)
+
+    def test_rattlers_cascade(self):
+        # A triangle 1-2-3 with a tail 3-4-5: with k = 2 the tail goes (5 first, then 4), the
+        # triangle stays; with k = 3 everything goes.
+        pairs = [(1, 2), (2, 3), (1, 3), (3, 4), (4, 5)]
+        self.assertEqual(fabric_definitions.rattlers(pairs, 2), {4, 5})
+        self.assertEqual(fabric_definitions.rattlers(pairs, 3), {1, 2, 3, 4, 5})
+
     def test_tangential_anisotropy_of_a_shear(self):
         # Equal normal forces (f0 = 1) and tangential forces t x along +-y: H^t = (t/3) x y
         # (from the two contacts, each t/6), sym(H^t) has t/6 in xy and yx, A^t = 5 sym(H^t) has
@@ -66,6 +90,12 @@ class FabricDefinitions(unittest.TestCase):
                 lines.append(" ".join(str(v) for v in [k + 1, 7, fn[k], 0.0, *force[k], *branch[k], 0, 0, 0]))
             with open(os.path.join(run, "snapshots", "contacts.0000000100.dump"), "w") as f:
                 f.write("\n".join(lines) + "\n")
+            with open(os.path.join(run, "timeseries.csv"), "w") as f:
+                f.write(f"t,a_c,a_n,a_t\n0,0,0,0\n5,0,{math.sqrt(75.0 / 64.0) + 1e-3},0\n")
+            # A time series that does not match the dump is an error, not a table.
+            result = subprocess.run([sys.executable, SCRIPT, tmp], capture_output=True, text=True)
+            self.assertNotEqual(result.returncode, 0)
+            self.assertIn("a_n recomputed from contacts.0000000100.dump", result.stderr)
             with open(os.path.join(run, "timeseries.csv"), "w") as f:
                 f.write(f"t,a_c,a_n,a_t\n0,0,0,0\n5,0,{math.sqrt(75.0 / 64.0)},0\n")
             subprocess.run([sys.executable, SCRIPT, tmp], check=True, capture_output=True)
