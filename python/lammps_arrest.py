@@ -261,23 +261,46 @@ def table(args):
            "| mu_s | engine | runs | t_c | t_stop | phi | z | a_c | a_n |",
            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"] + means
     md += ["", "All arrested runs of each engine as samples: median (runs), and the two-sided "
-           "Mann-Whitney U test's p-value for the same distribution:", "",
-           "| mu_s | quantity | LAMMPS | flowarrest | p |", "| --- | --- | --- | --- | --- |"]
+           "Mann-Whitney U and Kolmogorov-Smirnov tests' p-values for the same distribution "
+           "(t_c - t_stop: the drag's delay of the paper's criterion):", "",
+           "| mu_s | quantity | LAMMPS | flowarrest | Mann-Whitney p | Kolmogorov-Smirnov p |",
+           "| --- | --- | --- | --- | --- | --- |"]
+    def delay(t_c, t_stop):
+        return None if t_c is None or t_stop is None else t_c - t_stop
+
+    crossed = []
     for mu_s in sorted({s["mu_s"] for s in summaries}, reverse=True):
         ours = [r for r in flowarrest_rows(args.flowarrest, mu_s).values()
                 if r["outcome"] == "arrested"]
         theirs = [s for s in summaries if s["mu_s"] == mu_s and s["outcome"] == "arrested"]
-        for key in ("t_c", "t_stop", "phi", "z", "a_c", "a_n"):
-            a = [s[key] for s in theirs if s.get(key) is not None]
-            b = [number(r[key]) for r in ours if number(r[key]) is not None]
+        for key in ("t_c", "t_stop", "t_c - t_stop", "phi", "z", "a_c", "a_n"):
+            if key == "t_c - t_stop":
+                a = [delay(s["t_c"], s.get("t_stop")) for s in theirs]
+                b = [delay(number(r["t_c"]), number(r["t_stop"])) for r in ours]
+                a, b = [x for x in a if x is not None], [x for x in b if x is not None]
+            else:
+                a = [s[key] for s in theirs if s.get(key) is not None]
+                b = [number(r[key]) for r in ours if number(r[key]) is not None]
             if not a or not b:
                 continue
             p = stats.mannwhitneyu(a, b, alternative="two-sided").pvalue
+            p_ks = stats.ks_2samp(a, b).pvalue
             md.append(f"| {mu_s:g} | {key} | {np.median(a):.4g} ({len(a)}) | "
-                      f"{np.median(b):.4g} ({len(b)}) | {p:.2g} |")
+                      f"{np.median(b):.4g} ({len(b)}) | {p:.2g} | {p_ks:.2g} |")
+        by_seed = {r_seed: number(r["t_c"]) for r_seed, r in flowarrest_rows(args.flowarrest, mu_s).items()
+                   if r["outcome"] == "arrested"}
+        pairs = [(s["t_c"], by_seed[s["seed"]]) for s in theirs if s["seed"] in by_seed]
+        if len(pairs) >= 3:
+            r, p = stats.spearmanr(*zip(*pairs))
+            crossed.append(f"mu_s = {mu_s:g}: Spearman r = {r:.2f} (p = {p:.2g}) over the {len(pairs)} seeds "
+                           "that arrested with both")
+    if crossed:
+        md += ["", "A seed's t_c with LAMMPS against its t_c with flowarrest (the same starting state): "
+               + "; ".join(crossed) + "."]
     md += ["", "Arrest times over every finished run, a run that did not arrest censored at its end: "
-           "Kaplan-Meier median t_c (arrested / runs) and the log-rank test's p-value for the same "
-           "distribution:", "", "| mu_s | LAMMPS | flowarrest | p |", "| --- | --- | --- | --- |"]
+           "Kaplan-Meier median t_c (arrested / runs; statsmodels' quantile, the first time the "
+           "survival falls below 1/2, which without censoring can differ from the median above) "
+           "and the log-rank test's p-value for the same distribution:", "", "| mu_s | LAMMPS | flowarrest | p |", "| --- | --- | --- | --- |"]
     for mu_s in sorted({s["mu_s"] for s in summaries}, reverse=True):
         theirs = [(s["t_c"], True) if s["outcome"] == "arrested" else (s["t_end"], False)
                   for s in summaries if s["mu_s"] == mu_s]
