@@ -9,12 +9,19 @@ and whether the means agree within twice their combined standard error (the pape
 taken as its standard deviation over sqrt(500)). The standard deviation is also shown scaled to
 N = 1e4 (times sqrt(N / 1e4)), as fluctuations of a bulk mean fall as 1/sqrt(N).
 
+Then a second table: the machine time of each ensemble under DIR (every directory with an
+ensemble.csv): its finished runs, their wall time in all (each run's `wall_seconds`, summed over
+the invocations that made it: a run continued to a raised t_max counts both), the median per run
+and the median cost per particle-step (wall clock, on whatever machine and load ran it).
+
 Usage: /usr/bin/python3 python/reproduction_report.py [DIR]  (default studies/reproduction)
 """
 
+import csv
 import json
 import math
 import os
+import statistics
 import sys
 
 # (quantity, stats key, {mu_s: (value, standard deviation)}); None: no error given.
@@ -86,6 +93,27 @@ def main():
                     f"p = {fmt(sp.get('p'), 2)} | {corr.get('n', 0)} | - | "
                     f"{'yes' if sp.get('p') is not None and sp['p'] > 0.05 else '-'} |")
     print("\n".join(rows))
+    print()
+    print("\n".join(machine_time(directory)))
+
+
+def machine_time(directory):
+    rows = ["| ensemble | finished runs | wall time in all (core-hours) | median per run (s) | "
+            "median ns per particle-step |", "| --- | --- | --- | --- | --- |"]
+    for name in sorted(os.listdir(directory)):
+        path = os.path.join(directory, name, "ensemble.csv")
+        if not os.path.exists(path):
+            continue
+        with open(path) as f:
+            finished = [r for r in csv.DictReader(f) if r["status"] == "finished"]
+        walls = [float(r["wall_seconds"]) for r in finished if r.get("wall_seconds")]
+        costs = [float(r["ns_per_particle_step"]) for r in finished if r.get("ns_per_particle_step")]
+        if not walls:
+            continue
+        rows.append(f"| {name} | {len(finished)} | {sum(walls) / 3600:.1f} | {statistics.median(walls):.0f} | "
+                    f"{statistics.median(costs):.0f} |" if costs else f"| {name} | {len(finished)} | "
+                    f"{sum(walls) / 3600:.1f} | {statistics.median(walls):.0f} | - |")
+    return rows
 
 
 if __name__ == "__main__":
