@@ -28,7 +28,7 @@ Writes OUT/qualitative.md (the table), OUT/qualitative.json (its numbers) and OU
 (ensemble medians of z and of the a* against t, the quartiles of t_c marked). The run
 directories are read (their time series are not committed); the three files are.
 
-Usage: /usr/bin/python3 python/qualitative_checks.py --fig6 DIR [DIR] --study DIR [DIR] --out OUT
+Usage: /usr/bin/python3 python/qualitative_checks.py --fig6 DIR [DIR] [--study DIR [DIR]] --out OUT
 """
 
 import argparse
@@ -456,7 +456,8 @@ def by_friction(directories, one_size):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--fig6", nargs="+", required=True, help="the Fig. 6 ensembles' directories")
-    parser.add_argument("--study", nargs="+", required=True, help="the arrest study's directories")
+    parser.add_argument("--study", nargs="+", default=[],
+                        help="the arrest study's directories (without: its checks are left out)")
     parser.add_argument("--out", required=True)
     args = parser.parse_args()
     (fig6, unfinished), (study, unfinished_study) = by_friction(args.fig6, True), by_friction(args.study, False)
