@@ -141,10 +141,13 @@ def figure(finished, labels, column, path):
         # The curve goes on flat to the last run's end, censored or not.
         ax.step(np.r_[0, s.surv_times, time.max()], np.r_[1, s.surv_prob, s.surv_prob[-1]], where="post",
                 label=f"{label}: {event.sum()} of {len(time)} arrested")
+    if column is None:
+        ax.text(0.5, 0.5, "no arrest time that both ensembles observe", ha="center", transform=ax.transAxes)
     ax.set_xlabel(f"{column or 'arrest time'} / tau0")
     ax.set_ylabel("fraction not yet arrested")
     ax.set_ylim(0, 1.05)
-    ax.legend(fontsize=8)
+    if column is not None:
+        ax.legend(fontsize=8)
     fig.tight_layout()
     tmp = f"{path}.tmp.{os.getpid()}.png"
     fig.savefig(tmp, dpi=110)
