@@ -46,7 +46,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from scipy import stats  # noqa: E402
 
-from study_output import write_atomically  # noqa: E402
+from study_output import row_at, write_atomically  # noqa: E402
 
 COLUMNS = ["t", "phi", "z", "a_c", "a_n", "a_t", "a_c_star", "a_n_star", "a_t_star", "a_star_sum",
            "coax_c", "coax_n", "coax_t"]
@@ -93,10 +93,10 @@ def window_mean(run, quantity, begin, end):
 
 def value_at(run, quantity, t):
     """The quantity in the output row at time t (t_c, t_stop, t_arrest and t_end are row times)."""
-    times = run["series"].t.to_numpy()
-    k = int(np.argmin(np.abs(times - t)))
-    if abs(times[k] - t) > 1e-6 * max(1.0, abs(t)):
-        sys.exit(f"qualitative_checks.py: {run['path']} has no row at t = {t} (nearest {times[k]})")
+    try:
+        k = row_at(run["series"].t.to_numpy(), t)
+    except ValueError as error:
+        sys.exit(f"qualitative_checks.py: {run['path']}: {error}")
     return float(run["series"][quantity].iloc[k])
 
 

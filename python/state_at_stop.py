@@ -33,17 +33,9 @@ import numpy as np
 from scipy import stats
 
 import lammps_arrest
-from study_output import write_atomically
+from study_output import row_at, write_atomically
 
 QUANTITIES = ["phi", "z", "mu", "a_c", "a_n", "a_t"]
-
-
-def row_at(times, t):
-    """Index of the output row at time t (t_stop and t_c are row times, to round-off)."""
-    k = int(np.argmin(np.abs(np.asarray(times) - t)))
-    if abs(times[k] - t) > 1e-6 * max(1.0, abs(t)):
-        raise ValueError(f"no output row at t = {t} (nearest {times[k]})")
-    return k
 
 
 def flowarrest_run(run_dir):

@@ -1,7 +1,9 @@
-"""What the study scripts (fig2_panels.py, lammps_arrest.py) share to write their tables: CSV
-fields read as numbers, numbers shown with a few significant digits ("-" for what is missing),
-and files written atomically."""
+"""What the study scripts (fig2_panels.py, lammps_arrest.py, state_at_stop.py, ...) share to
+write their tables: CSV fields read as numbers, numbers shown with a few significant digits ("-"
+for what is missing), the output row at a given time, and files written atomically."""
 import os
+
+import numpy as np
 
 
 def number(x):
@@ -25,3 +27,12 @@ def write_atomically(path, text):
         out.flush()
         os.fsync(out.fileno())
     os.replace(tmp, path)
+
+
+def row_at(times, t):
+    """Index of the output row at time t (t_stop, t_c, t_arrest and t_end are row times, to
+    round-off); ValueError when there is none."""
+    k = int(np.argmin(np.abs(np.asarray(times) - t)))
+    if abs(times[k] - t) > 1e-6 * max(1.0, abs(t)):
+        raise ValueError(f"no output row at t = {t} (nearest {times[k]})")
+    return k
