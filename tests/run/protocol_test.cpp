@@ -57,19 +57,24 @@ TEST(Protocol, CompactsTheGasToADensePacking) {
 }
 
 // The default volumetric drag was chosen so that the compaction is monotonic (physics.md): a
-// drag too weak lets the heavy cell overshoot and bounce back, phi dropping by 0.04-0.2
-// (docs/stress_control.md). Drops of 1e-3 - 2e-3 at N = 400 are the packing's dilatancy once
-// sheared, not a bounce.
+// drag too weak lets the heavy cell overshoot and bounce back, phi dropping by 0.04-0.2 as the
+// packing becomes dense (docs/stress_control.md). The drop is looked for until 500 tau0 after phi
+// first reaches 0.55: later, the sheared N = 400 packing dilates as it flows, by up to 6e-3
+// (seed 22, from t = 1526 to 1953), which is not a bounce.
 TEST(Protocol, CompactionWithTheDefaultDragIsMonotonic) {
   for (int seed : {21, 22, 23}) {
     const Result r = run_protocol(fmt::format(
         "[system]\nn = 400\nseed = {}\n[stress]\ntau_ratio = 0.2\n[run]\nt_max = 2000\n", seed));
     const std::vector<double> phi = r.series.values("phi");
-    double peak = 0.0, drop = 0.0;
-    for (double v : phi) {
-      peak = std::max(peak, v);
-      drop = std::max(drop, peak - v);
+    const std::vector<double> t = r.series.values("t");
+    double peak = 0.0, drop = 0.0, t_dense = -1.0;
+    for (std::size_t k = 0; k < phi.size(); ++k) {
+      if (t_dense < 0.0 && phi[k] >= 0.55) t_dense = t[k];
+      if (t_dense >= 0.0 && t[k] > t_dense + 500.0) break;
+      peak = std::max(peak, phi[k]);
+      drop = std::max(drop, peak - phi[k]);
     }
+    EXPECT_GE(t_dense, 0.0) << "seed " << seed << ": phi never reached 0.55";
     EXPECT_LT(drop, 5e-3) << "seed " << seed;
     EXPECT_GT(phi.back(), 0.55) << "seed " << seed;
     report(fmt::format("compaction N = 400, seed {}: largest drop of phi {:.2e}, final phi {:.4f}",
