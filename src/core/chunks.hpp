@@ -19,11 +19,21 @@ inline std::size_t chunk_count(std::size_t n) {
   return (n + chunk_size - 1) / chunk_size;
 }
 
+// The body of a one-chunk range, called out of line. Inlined into its caller, whose locals the
+// body captures by reference and whose addresses escape to the parallel loop below, GCC left the
+// stress-controlled drift scalar, reloading some twenty captured constants for every sphere (at
+// N = 1000: 11.7 against 5.4 ns per particle-step, docs/performance.md). Out of line the body
+// reads them through the closure as in the parallel loop and is compiled alike.
+template <class Body>
+[[gnu::noinline]] void call_out_of_line(Body& body, std::size_t n) {
+  body(std::size_t{0}, std::size_t{0}, n);
+}
+
 // Calls body(chunk, begin, end) for every chunk of [0, n), spread over `threads` threads.
 template <class Body>
 void for_each_chunk(std::size_t n, int threads, Body&& body) {
   if (n <= chunk_size) {
-    body(std::size_t{0}, std::size_t{0}, n);
+    call_out_of_line(body, n);
     return;
   }
   const std::int64_t chunks = static_cast<std::int64_t>(chunk_count(n));

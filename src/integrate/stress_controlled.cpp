@@ -310,23 +310,16 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
   const VelocityScaling scale(state_.cell_velocity, state_.mtk_rate, dt_);
   // Locals and IntegrationArrays, so that the loop vectorises (particles/particles.hpp).
   const double dt = dt_, half = 0.5 * dt_;
-  const IntegrationArrays arrays(p);
-  for_each_chunk(arrays.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
-    // Copies whose address does not escape: the arrays' pointers, maps and scalings, captured by
-    // reference, might be changed by the loop's stores for all the compiler knows, and were
-    // reloaded from memory for every sphere (a scalar loop: a third of the step at N = 1000).
-    const IntegrationArrays a = arrays;
-    const AffineMap first = to_middle, second = to_end;
-    const VelocityScaling scaling = scale;
-    const double drift = dt, kick = half;
+  const IntegrationArrays a(p);
+  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
     for (std::size_t i = begin; i < end; ++i) {
       Vec3 v = a.velocity[i];
-      scaling(v);
-      v += (kick / a.mass[i]) * a.force[i];
+      scale(v);
+      v += (half / a.mass[i]) * a.force[i];
       a.velocity[i] = v;
-      a.omega[i] += (kick / a.inertia[i]) * a.torque[i];
-      a.position[i] = second(first(a.position[i]) + drift * v);
+      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+      a.position[i] = to_end(to_middle(a.position[i]) + dt * v);
     }
   });
   box = end;
@@ -337,18 +330,15 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
 void StressControlledIntegrator::second_half(const Box& box, Particles& p, const Mat3& virial) {
   const VelocityScaling scale(state_.cell_velocity, state_.mtk_rate, dt_);
   const double half = 0.5 * dt_;
-  const IntegrationArrays arrays(p);
+  const IntegrationArrays a(p);
   // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities.
-  for_each_chunk(arrays.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
-    const IntegrationArrays a = arrays;  // local copies, as in first_half()
-    const VelocityScaling scaling = scale;
-    const double kick = half;
+  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
     for (std::size_t i = begin; i < end; ++i) {
-      Vec3 v = a.velocity[i] + (kick / a.mass[i]) * a.force[i];
-      scaling(v);
+      Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
+      scale(v);
       a.velocity[i] = v;
-      a.omega[i] += (kick / a.inertia[i]) * a.torque[i];
+      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
     }
   });
   state_.kinetic_tensor = kinetic_of(p);

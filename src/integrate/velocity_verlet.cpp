@@ -14,15 +14,11 @@ VelocityVerlet::VelocityVerlet(double dt) : dt_(dt) {
   }
 }
 
-// Locals and IntegrationArrays, so that the loops vectorise (particles/particles.hpp); copied in
-// each chunk's body, since the loop's stores might change what a lambda captures by reference
-// (stress_controlled.cpp).
+// Locals and IntegrationArrays, so that the loops vectorise (particles/particles.hpp).
 void VelocityVerlet::first_half(Particles& p) const {
-  const IntegrationArrays arrays(p);
-  const double step = dt_;
-  for_each_chunk(arrays.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
-    const IntegrationArrays a = arrays;
-    const double dt = step, half = 0.5 * step;
+  const double dt = dt_, half = 0.5 * dt_;
+  const IntegrationArrays a(p);
+  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
@@ -34,11 +30,9 @@ void VelocityVerlet::first_half(Particles& p) const {
 }
 
 void VelocityVerlet::second_half(Particles& p) const {
-  const IntegrationArrays arrays(p);
-  const double step = dt_;
-  for_each_chunk(arrays.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
-    const IntegrationArrays a = arrays;
-    const double half = 0.5 * step;
+  const double half = 0.5 * dt_;
+  const IntegrationArrays a(p);
+  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
     for (std::size_t i = begin; i < end; ++i) {
       a.velocity[i] += (half / a.mass[i]) * a.force[i];
