@@ -73,7 +73,9 @@ TEST(MeasurementCost, SmallAgainstTheStepLoop) {
   std::cout << line << std::endl;
   RecordProperty("measured", line);
   EXPECT_GT(network.size(), 2500u);
-  EXPECT_LT(ratio, 3.0);
+  // 2.6 steps on the AVX-512 machine of 2026-12-18, whose step is the fastest measured (a
+  // measurement quadratic in the contacts would be hundreds); the bound leaves room for load.
+  EXPECT_LT(ratio, 6.0);
   // The network reuses its arrays: no reallocation once the contact count has peaked (it moves
   // little here).
   EXPECT_LE(network.i.capacity(), std::max<std::size_t>(capacity, network.size()) * 2);
