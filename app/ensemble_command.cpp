@@ -33,6 +33,7 @@ struct EnsembleCommandOptions {
   std::string shard;        // "K/M"
   std::size_t limit = 0;    // 0: every run
   bool retry_failed = false;
+  bool restart_lost = false;
   bool quiet = false;
   bool dry_run = false;
 };
@@ -69,14 +70,18 @@ void record_sweep(const std::string& sweep, const std::string& dir) {
 }
 
 // --dry-run: what the ensemble would do with each run, on stdout; nothing is written.
-void print_plan(const Sweep& sweep, const std::string& dir, WorkQueue& queue, bool retry_failed) {
-  const std::vector<PlannedRun> plan = plan_ensemble(sweep, dir, queue, retry_failed);
+void print_plan(const Sweep& sweep, const std::string& dir, WorkQueue& queue, bool retry_failed,
+                bool restart_lost) {
+  const std::vector<PlannedRun> plan = plan_ensemble(sweep, dir, queue, retry_failed, restart_lost);
   std::map<PlannedAction, std::size_t> counts;
   for (const PlannedRun& p : plan) {
     ++counts[p.action];
     if (p.action == PlannedAction::done) continue;
     std::string detail;
-    if (p.action == PlannedAction::extend || p.action == PlannedAction::resume) {
+    if (p.action == PlannedAction::lost || p.action == PlannedAction::restart) {
+      detail = fmt::format(" (interrupted at {}, its checkpoint gone)",
+                           p.t ? fmt::format("t = {:.6g}", *p.t) : "an unknown t");
+    } else if (p.action == PlannedAction::extend || p.action == PlannedAction::resume) {
       detail = fmt::format(" ({} -> {:.6g})",
                            p.t ? fmt::format("t = {:.6g}", *p.t) : "its last checkpoint",
                            p.run->config.run.t_max);
@@ -85,11 +90,12 @@ void print_plan(const Sweep& sweep, const std::string& dir, WorkQueue& queue, bo
   }
   fmt::print(
       "flowarrest ensemble --dry-run: {} runs in {}: {} to start, {} to resume, {} to extend to "
-      "a raised run.t_max, {} to retry, {} done, {} failed (skipped), {} claimed by a running "
-      "worker\n",
+      "a raised run.t_max, {} to retry, {} to restart, {} done, {} failed (skipped), {} lost "
+      "(skipped), {} claimed by a running worker\n",
       plan.size(), dir, counts[PlannedAction::start], counts[PlannedAction::resume],
-      counts[PlannedAction::extend], counts[PlannedAction::retry], counts[PlannedAction::done],
-      counts[PlannedAction::failed], counts[PlannedAction::claimed]);
+      counts[PlannedAction::extend], counts[PlannedAction::retry], counts[PlannedAction::restart],
+      counts[PlannedAction::done], counts[PlannedAction::failed], counts[PlannedAction::lost],
+      counts[PlannedAction::claimed]);
 }
 
 void ensemble(const EnsembleCommandOptions& o) {
@@ -106,7 +112,7 @@ void ensemble(const EnsembleCommandOptions& o) {
     const auto [k, m] =
         o.shard.empty() ? std::pair<std::size_t, std::size_t>{0, 1} : parse_shard(o.shard);
     StridedQueue queue(sweep.runs.size(), k, m);
-    print_plan(sweep, dir, queue, o.retry_failed);
+    print_plan(sweep, dir, queue, o.retry_failed, o.restart_lost);
     return;
   }
   fs::create_directories(dir);
@@ -122,6 +128,7 @@ void ensemble(const EnsembleCommandOptions& o) {
   };
   EnsembleOptions options;
   options.retry_failed = o.retry_failed;
+  options.restart_lost = o.restart_lost;
   EnsembleTally tally;
 
 #ifdef FLOWARREST_MPI
@@ -160,15 +167,16 @@ void ensemble(const EnsembleCommandOptions& o) {
   if (!o.quiet) {
     fmt::print(stderr,
                "{}flowarrest ensemble: {} runs ended here, {} failed, {} stopped, {} skipped "
-               "(done before or claimed elsewhere); {}\n",
-               prefix, tally.finished, tally.failed, tally.interrupted, tally.skipped,
+               "(done before or claimed elsewhere), {} lost (interrupted, their checkpoint "
+               "gone: --restart-lost starts them afresh); {}\n",
+               prefix, tally.finished, tally.failed, tally.interrupted, tally.skipped, tally.lost,
                (fs::path(dir) / "ensemble.csv").string());
   }
   if (tally.interrupted > 0 || received_signal() != 0) {
     const int signal = received_signal();
     throw CLI::RuntimeError(signal ? 128 + signal : exit_stopped);
   }
-  if (tally.failed > 0) throw CLI::RuntimeError(exit_failed_runs);
+  if (tally.failed > 0 || tally.lost > 0) throw CLI::RuntimeError(exit_failed_runs);
 }
 
 void stats(const StatsOptions& o) {
@@ -198,10 +206,15 @@ void add_ensemble_commands(CLI::App& app) {
       "--limit", e->limit,
       "only the first N runs of the sweep this time (the sweep's order: seeds outermost)");
   c->add_flag("--retry-failed", e->retry_failed, "run again the runs that failed before");
+  c->add_flag("--restart-lost", e->restart_lost,
+              "start afresh the runs that were interrupted and whose checkpoint is gone (by "
+              "default they are skipped: a new draw in place of a run known to have lasted that "
+              "long biases an ensemble)");
   c->add_flag("-q,--quiet", e->quiet, "no progress lines on stderr");
   c->add_flag("--dry-run", e->dry_run,
               "list what would be done with each run (start, resume, extend to a raised "
-              "run.t_max, retry) and exit, writing nothing");
+              "run.t_max, retry, restart; done, failed, lost and claimed runs are skipped) and "
+              "exit, writing nothing");
   c->callback([e] { ensemble(*e); });
 
   auto s = std::make_shared<StatsOptions>();

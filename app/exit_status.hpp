@@ -8,7 +8,8 @@ namespace flowarrest::app {
 inline constexpr int exit_stopped = 75;
 // A health check stopped the run (run/health_check.hpp); its summary says why.
 inline constexpr int exit_failed = 3;
-// An ensemble ended with runs that failed (the others are done).
+// An ensemble ended with runs that failed, or that are lost (interrupted, their checkpoint gone
+// since); the others are done.
 inline constexpr int exit_failed_runs = 1;
 
 }  // namespace flowarrest::app

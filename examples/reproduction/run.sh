@@ -25,7 +25,11 @@ for setup in paper defaults paper_n3000 defaults_n3000 paper_n10000; do
     case $name in $only) ;; *) continue ;; esac
     # The N = 10^4 ensembles are days of machine time: run only when the pattern names n10000.
     [[ $setup == paper_n10000 && $only != *n10000* ]] && continue
-    "$fa" ensemble "$here/$name.toml" --out "$out/$name" "${jobs[@]}"
+    # Exit status 1: some runs failed or are lost (docs/ensemble.md), the others are done; the
+    # statistics and the other ensembles go on. Anything else (a stop, bad input) ends here.
+    status=0
+    "$fa" ensemble "$here/$name.toml" --out "$out/$name" "${jobs[@]}" || status=$?
+    ((status <= 1)) || exit "$status"
     "$fa" stats "$out/$name" > /dev/null
   done
 done

@@ -73,7 +73,8 @@ std::string claim_path(const std::string& dir, const RunSpec& run) {
   return file_in(file_in(dir, ".claims"), flat + ".lock");
 }
 
-enum class RunState { pending, started, finished, failed };
+// lost: interrupted (its summary says so, written with its checkpoint), the checkpoint gone since.
+enum class RunState { pending, started, lost, finished, failed };
 
 struct RunRecord {
   RunState state = RunState::pending;
@@ -114,6 +115,9 @@ RunRecord inspect(const std::string& path) {
   }
   if (r.state == RunState::pending && fs::exists(RunDirectory::checkpoint_path(path), ec)) {
     r.state = RunState::started;
+  } else if (r.state == RunState::pending && r.summary.is_object() &&
+             r.summary.value("status", "") == "interrupted") {
+    r.state = RunState::lost;
   }
   return r;
 }
@@ -136,6 +140,7 @@ const char* state_name(RunState s) {
     case RunState::pending:
       return "pending";
     case RunState::started:
+    case RunState::lost:
       return "interrupted";
     case RunState::finished:
       return "finished";
@@ -253,6 +258,10 @@ const char* to_string(PlannedAction action) {
       return "extend";
     case PlannedAction::retry:
       return "retry";
+    case PlannedAction::lost:
+      return "lost";
+    case PlannedAction::restart:
+      return "restart";
     case PlannedAction::done:
       return "done";
     case PlannedAction::failed:
@@ -264,7 +273,7 @@ const char* to_string(PlannedAction action) {
 }
 
 std::vector<PlannedRun> plan_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue& queue,
-                                      bool retry_failed) {
+                                      bool retry_failed, bool restart_lost) {
   std::vector<PlannedRun> plan;
   while (const auto index = queue.next()) {
     const RunSpec& run = sweep.runs.at(*index);
@@ -282,6 +291,8 @@ std::vector<PlannedRun> plan_ensemble(const Sweep& sweep, const std::string& dir
       p.action = stopped_short(r, path, run.config) ? PlannedAction::extend : PlannedAction::done;
     } else if (r.state == RunState::started) {
       p.action = PlannedAction::resume;
+    } else if (r.state == RunState::lost) {
+      p.action = restart_lost ? PlannedAction::restart : PlannedAction::lost;
     }
     plan.push_back(p);
   }
@@ -345,6 +356,20 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
       std::lock_guard<std::mutex> guard(mutex);
       ++tally.skipped;
     };
+    // A lost run is not started afresh unless asked: its first part is gone, and in an ensemble
+    // a new draw in place of a run known to have lasted that long would bias the statistics.
+    const auto lost = [&](const RunRecord& r) {
+      if (r.state != RunState::lost || options.restart_lost) return false;
+      std::lock_guard<std::mutex> guard(mutex);
+      ++tally.lost;
+      if (log) {
+        log(
+            fmt::format("{}: lost (interrupted at t = {}, its checkpoint gone): skipped; "
+                        "--restart-lost starts it afresh",
+                        run.name, at(r.summary, {"t"}).dump()));
+      }
+      return true;
+    };
     const auto done = [&](const RunRecord& r) {
       return (r.state == RunState::finished && !stopped_short(r, path, run.config)) ||
              (r.state == RunState::failed && !options.retry_failed);
@@ -354,6 +379,7 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
     if (!claim.held()) return skip();  // another worker is running it
     before = inspect(path);            // it may have ended while we were looking
     if (done(before)) return skip();
+    if (lost(before)) return;
     std::error_code ec;
     if (before.state == RunState::failed) fs::remove(file_in(path, "error.txt"), ec);
 

@@ -9,7 +9,9 @@
 // Runs' lengths are not known in advance, so the queue is dynamic: a worker asks it for the next
 // run when it is free. Started again, an ensemble skips finished (and failed) runs and resumes
 // interrupted ones from their checkpoints; a run that finished at an earlier run.t_max than the
-// sweep's (raised since) is continued from its last checkpoint to the sweep's. A run claimed by
+// sweep's (raised since) is continued from its last checkpoint to the sweep's. An interrupted run
+// whose checkpoint has gone since is "lost": skipped and reported, started afresh only when asked
+// (restart_lost). A run claimed by
 // another worker, process or MPI rank (its lock held) is skipped, so two ensembles on one directory
 // never run the same run twice; a lock dies with its process, so a killed worker's run is free to
 // be resumed.
@@ -50,6 +52,7 @@ class StridedQueue : public WorkQueue {
 struct EnsembleOptions {
   std::size_t workers = 1;    // threads of this process, each running one run at a time
   bool retry_failed = false;  // run again the runs that failed before
+  bool restart_lost = false;  // start afresh the runs interrupted whose checkpoint is gone
 };
 
 struct EnsembleTally {
@@ -57,6 +60,7 @@ struct EnsembleTally {
   std::size_t failed = 0;       // runs that failed here
   std::size_t interrupted = 0;  // runs stopped by a request (checkpointed)
   std::size_t skipped = 0;      // done before, failed before, or claimed by another worker
+  std::size_t lost = 0;         // interrupted before, their checkpoint gone since (skipped)
 };
 
 // One line for each run that ends (for a progress display); called from the workers' threads,
@@ -75,6 +79,8 @@ enum class PlannedAction {
   resume,   // interrupted: goes on from its checkpoint
   extend,   // finished at an earlier run.t_max than the sweep's: continued to the sweep's
   retry,    // failed, and retry_failed asked
+  lost,     // interrupted, its checkpoint gone since (skipped)
+  restart,  // lost, and restart_lost asked: started afresh
   done,     // finished (skipped)
   failed,   // failed (skipped)
   claimed,  // being run now by another worker, process or rank (skipped)
@@ -92,7 +98,7 @@ struct PlannedRun {
 // The plan of run_ensemble() for the queue's runs of the sweep in `dir`, read without writing
 // anything (`flowarrest ensemble --dry-run`). The queue is drawn to its end.
 std::vector<PlannedRun> plan_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue& queue,
-                                      bool retry_failed);
+                                      bool retry_failed, bool restart_lost);
 
 struct EnsembleCounts {
   std::size_t finished = 0;

@@ -200,6 +200,69 @@ TEST(Ensemble, KilledAndStartedAgainLosesRepeatsAndRestartsNothing) {
   EXPECT_GE(resumed, 1u);
 }
 
+// A run stopped by SIGTERM (checkpointed, its summary "interrupted") whose checkpoint is gone
+// since is "lost": the next start skips it, says so and exits with 1, and only --restart-lost
+// starts it afresh (it is then the same run as in an uninterrupted ensemble).
+TEST(Ensemble, AnInterruptedRunWhoseCheckpointIsGoneIsSkippedUnlessRestarted) {
+  test::ScratchDir dir("flowarrest-ensemble-test");
+  write_sweep(dir, "2000.0");
+  const std::string sweep = dir / "sweep.toml";
+  const auto started = std::chrono::steady_clock::now();
+  ASSERT_EQ(
+      run(exe() + " ensemble " + sweep + " --out " + dir / "whole" + " -j 2 -q", dir / "whole.log"),
+      0);
+  const auto whole = std::chrono::steady_clock::now() - started;
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out = dir / "stopped";
+    execl(FLOWARREST_EXE, FLOWARREST_EXE, "ensemble", sweep.c_str(), "--out", out.c_str(), "-j",
+          "2", "-q", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(whole / 2);
+  kill(pid, SIGTERM);
+  int raw = 0;
+  waitpid(pid, &raw, 0);
+  ASSERT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) != 0) << "the ensemble ended before the stop";
+  const auto rows = results(dir / "stopped/ensemble.csv");
+  std::string lost;
+  for (std::size_t k = 1; k < rows.size() && lost.empty(); ++k) {
+    if (rows[k][column(rows, "status")] == "interrupted") lost = rows[k][column(rows, "run")];
+  }
+  ASSERT_FALSE(lost.empty()) << "no run was stopped part-way: make the runs longer";
+  const fs::path lost_dir = dir.path() / "stopped" / lost;
+  ASSERT_TRUE(fs::remove(lost_dir / "checkpoint.bin"));
+  const std::string summary = test::file_bytes((lost_dir / "summary.json").string());
+
+  ASSERT_EQ(
+      run(exe() + " ensemble " + sweep + " --out " + dir / "stopped --dry-run", dir / "d.log"), 0);
+  const std::string plan = test::file_bytes(dir / "d.log");
+  EXPECT_NE(plan.find("lost     " + lost + " (interrupted at t = "), std::string::npos) << plan;
+  EXPECT_NE(plan.find(", 1 lost (skipped)"), std::string::npos) << plan;
+
+  EXPECT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "stopped -j 2", dir / "a.log"), 1);
+  EXPECT_NE(test::file_bytes(dir / "a.log").find(lost + ": lost (interrupted at t = "),
+            std::string::npos)
+      << test::file_bytes(dir / "a.log");
+  EXPECT_EQ(test::file_bytes((lost_dir / "summary.json").string()), summary);
+  const auto after = results(dir / "stopped/ensemble.csv");
+  const auto reference = results(dir / "whole/ensemble.csv");
+  for (std::size_t k = 1; k < after.size(); ++k) {
+    const bool is_lost = after[k][column(after, "run")] == lost;
+    EXPECT_EQ(after[k][column(after, "status")], is_lost ? "interrupted" : "finished");
+    if (!is_lost) EXPECT_EQ(after[k], reference[k]);
+  }
+
+  ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "stopped --restart-lost -q",
+                dir / "r.log"),
+            0)
+      << test::file_bytes(dir / "r.log");
+  EXPECT_EQ(results(dir / "stopped/ensemble.csv"), reference);
+  EXPECT_EQ(test::file_bytes((lost_dir / "timeseries.csv").string()),
+            test::file_bytes((dir.path() / "whole" / lost / "timeseries.csv").string()));
+}
+
 // Two ensembles started on one directory at once (by mistake): the claims let each run be run
 // once, by one of them, and the directory ends as one ensemble would leave it.
 TEST(Ensemble, TwoEnsemblesOnOneDirectoryRunEachRunOnce) {
