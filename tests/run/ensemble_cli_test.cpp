@@ -251,7 +251,9 @@ TEST(Ensemble, AnInterruptedRunWhoseCheckpointIsGoneIsSkippedUnlessRestarted) {
   for (std::size_t k = 1; k < after.size(); ++k) {
     const bool is_lost = after[k][column(after, "run")] == lost;
     EXPECT_EQ(after[k][column(after, "status")], is_lost ? "interrupted" : "finished");
-    if (!is_lost) EXPECT_EQ(after[k], reference[k]);
+    if (!is_lost) {
+      EXPECT_EQ(after[k], reference[k]);
+    }
   }
 
   ASSERT_EQ(run(exe() + " ensemble " + sweep + " --out " + dir / "stopped --restart-lost -q",
