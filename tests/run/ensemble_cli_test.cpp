@@ -205,7 +205,7 @@ TEST(Ensemble, KilledAndStartedAgainLosesRepeatsAndRestartsNothing) {
 // starts it afresh (it is then the same run as in an uninterrupted ensemble).
 TEST(Ensemble, AnInterruptedRunWhoseCheckpointIsGoneIsSkippedUnlessRestarted) {
   test::ScratchDir dir("flowarrest-ensemble-test");
-  write_sweep(dir, "2000.0");
+  write_sweep(dir, "1000.0");  // half the kill test's: under ASan it is minutes
   const std::string sweep = dir / "sweep.toml";
   const auto started = std::chrono::steady_clock::now();
   ASSERT_EQ(
