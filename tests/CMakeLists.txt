@@ -26,4 +26,6 @@ add_subdirectory(run)
 # The Python statistics layer (python/ensemble_stats.py) against values computed in its tests.
 add_test(NAME python.ensemble_stats
          COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests -v)
-set_tests_properties(python.ensemble_stats PROPERTIES LABELS unit TIMEOUT 120)
+# ~25 s on a loaded 2-core machine (52 tests, matplotlib figures among them); 120 s was passed
+# once under two studies and a niced sanitizer run.
+set_tests_properties(python.ensemble_stats PROPERTIES LABELS unit TIMEOUT 300)
