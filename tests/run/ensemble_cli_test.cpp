@@ -148,6 +148,24 @@ TEST(Ensemble, WorkersShardsAndMpiGiveTheSameRows) {
             test::file_bytes(dir / "mpi/tau_ratio=0.5/seed=0002/timeseries.csv"));
 }
 
+// Runs the sweep's ensemble into `out` (-j 2 -q), sends it `signal` after `delay` and returns
+// its wait status (-1 if it could not be started).
+int signal_ensemble(const std::string& sweep, const std::string& out, int signal,
+                    std::chrono::steady_clock::duration delay) {
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    execl(FLOWARREST_EXE, FLOWARREST_EXE, "ensemble", sweep.c_str(), "--out", out.c_str(), "-j",
+          "2", "-q", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(delay);
+  kill(pid, signal);
+  int raw = 0;
+  waitpid(pid, &raw, 0);
+  return raw;
+}
+
 TEST(Ensemble, KilledAndStartedAgainLosesRepeatsAndRestartsNothing) {
   test::ScratchDir dir("flowarrest-ensemble-test");
   write_sweep(dir, "2000.0");
@@ -159,19 +177,9 @@ TEST(Ensemble, KilledAndStartedAgainLosesRepeatsAndRestartsNothing) {
   const auto whole = std::chrono::steady_clock::now() - started;
   // Kill the second ensemble at a moment inside its runs (in its second round of runs, whatever
   // the machine's speed), then start it again.
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string out = dir / "killed";
-    execl(FLOWARREST_EXE, FLOWARREST_EXE, "ensemble", sweep.c_str(), "--out", out.c_str(), "-j",
-          "2", "-q", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  std::this_thread::sleep_for(whole / 2);
-  kill(pid, SIGKILL);
-  int raw = 0;
-  waitpid(pid, &raw, 0);
-  ASSERT_TRUE(WIFSIGNALED(raw)) << "the ensemble ended before the kill: make its runs longer";
+  const int raw = signal_ensemble(sweep, dir / "killed", SIGKILL, whole / 2);
+  ASSERT_TRUE(raw != -1 && WIFSIGNALED(raw))
+      << "the ensemble ended before the kill: make its runs longer";
   const auto partial = results(dir / "killed/ensemble.csv");
   std::size_t finished_before = 0;
   for (std::size_t k = 1; k < partial.size(); ++k) {
@@ -212,19 +220,9 @@ TEST(Ensemble, AnInterruptedRunWhoseCheckpointIsGoneIsSkippedUnlessRestarted) {
       run(exe() + " ensemble " + sweep + " --out " + dir / "whole" + " -j 2 -q", dir / "whole.log"),
       0);
   const auto whole = std::chrono::steady_clock::now() - started;
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string out = dir / "stopped";
-    execl(FLOWARREST_EXE, FLOWARREST_EXE, "ensemble", sweep.c_str(), "--out", out.c_str(), "-j",
-          "2", "-q", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  std::this_thread::sleep_for(whole / 2);
-  kill(pid, SIGTERM);
-  int raw = 0;
-  waitpid(pid, &raw, 0);
-  ASSERT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) != 0) << "the ensemble ended before the stop";
+  const int raw = signal_ensemble(sweep, dir / "stopped", SIGTERM, whole / 2);
+  ASSERT_TRUE(raw != -1 && WIFEXITED(raw) && WEXITSTATUS(raw) != 0)
+      << "the ensemble ended before the stop";
   const auto rows = results(dir / "stopped/ensemble.csv");
   std::string lost;
   for (std::size_t k = 1; k < rows.size() && lost.empty(); ++k) {
