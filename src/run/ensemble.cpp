@@ -400,7 +400,8 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
         const RunConfig config = resume_config(cp, run.config, sweep.source);
         result = resume_job(config, std::move(cp), path, nullptr, stop_run);
       } else {
-        // Absent, or killed before its first checkpoint: nothing of value there to keep.
+        // Absent, or killed before its first checkpoint (nothing of value there to keep), or lost
+        // and --restart-lost asked: from the initial state.
         result = start_job(run.config, path, /*overwrite=*/true, nullptr, stop_run);
       }
       interrupted = result.reason == StopReason::interrupted;
