@@ -4,12 +4,16 @@
 // What is timed is the step loop only, Simulation::run(steps), as LAMMPS' "Loop time" times its
 // run loop: reading the file and setup() (first neighbour build and force evaluation) are not.
 // The per-phase figures come from the simulation's own phase timers; "other" is the part of the
-// loop outside them (loop and timer overhead). The final translational kinetic energy per
-// particle is printed so that the run can be checked against LAMMPS' thermo "ke" (normalised
-// per atom in lj units) for the same state and steps.
+// loop outside them (loop and timer overhead). After the loop, the measurement that a run makes
+// at each output (the contact network and everything measure() derives from it) is timed on the
+// final state, as the cost of one output in steps ("measure_steps"): it must stay a few steps,
+// since a run measures every 250 steps at the paper's output interval. The final translational
+// kinetic energy per particle is printed so that the run can be checked against LAMMPS' thermo
+// "ke" (normalised per atom in lj units) for the same state and steps.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -17,7 +21,9 @@
 
 #include "core/errors.hpp"
 #include "io/lammps_data.hpp"
+#include "measure/contact_network.hpp"
 #include "measure/energy.hpp"
+#include "measure/measurements.hpp"
 #include "measure/stress.hpp"
 #include "run/compaction.hpp"
 #include "run/simulation.hpp"
@@ -42,6 +48,28 @@ struct Options {
   double drag = 0.01;
   int threads = 1;
 };
+
+// Seconds per measurement (contact network and measure()) on the simulation's current state: the
+// best of three rounds, each of `count` measurements (the machines are noisy).
+double seconds_per_measurement(const flowarrest::Simulation& sim, int count) {
+  using namespace flowarrest;
+  ContactNetwork network;
+  const State& s = sim.state();
+  double best = 1e300, checksum = 0.0;
+  for (int round = 0; round < 3; ++round) {
+    const auto start = std::chrono::steady_clock::now();
+    for (int m = 0; m < count; ++m) {
+      build_contact_network(network, HookeHistory{sim.spec().contact}, s.box, s.particles,
+                            sim.neighbors().pairs(), sim.history());
+      checksum += measure(network, s.box, s.particles).stress.ratio;
+    }
+    const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
+    best = std::min(best, elapsed.count() / count);
+  }
+  // The sum is used, so that the measurements cannot be optimised away.
+  if (!(checksum == checksum)) throw SimulationError("measure(): not a number");
+  return best;
+}
 
 void bench(const Options& o) {
   using namespace flowarrest;
@@ -76,6 +104,7 @@ void bench(const Options& o) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
+  const double measurement = seconds_per_measurement(sim, 10);
   const PhaseTimers& t = sim.timers();
   const double to_ns = 1e9 / (static_cast<double>(n) * static_cast<double>(o.steps));
   const double other = seconds - t.total();
@@ -84,13 +113,15 @@ void bench(const Options& o) {
       "flowarrest_bench cell={} threads={} n={} steps={} phi={:.6f} contacts={} listed_pairs={} "
       "candidate_pairs={} candidate_choices={} seconds={:.6f} "
       "ns_per_particle_step={:.3f} neighbor_ns={:.3f} force_ns={:.3f} integrate_ns={:.3f} "
-      "other_ns={:.3f} neighbor_builds={} ke_per_particle={:.6e}\n",
+      "other_ns={:.3f} neighbor_builds={} measure_ns={:.3f} measure_steps={:.3f} "
+      "ke_per_particle={:.6e}\n",
       o.stress_control ? "stress-controlled" : "fixed", o.threads, n, o.steps, phi,
       sim.contact_sums().contacts, sim.neighbors().pairs().pairs(),
       sim.neighbors().candidates().size(), sim.neighbors().candidate_choices() - choices_at_setup,
       seconds, seconds * to_ns, t.seconds(Phase::neighbor) * to_ns, t.seconds(Phase::force) * to_ns,
       t.seconds(Phase::integrate) * to_ns, other * to_ns,
-      sim.neighbors().builds() - builds_at_setup,
+      sim.neighbors().builds() - builds_at_setup, measurement * 1e9 / static_cast<double>(n),
+      measurement * static_cast<double>(o.steps) / seconds,
       translational_kinetic_energy(sim.state().particles) / static_cast<double>(n));
 }
 

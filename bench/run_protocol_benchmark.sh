@@ -86,12 +86,13 @@ for phase in dense dilute; do
   data=$dense pxy=$(awk -v p="$p_a" -v r="$tau_ratio" 'BEGIN { printf "%.10g", -p * r }')
   [[ $phase == dilute ]] && data=$gas
   declare -A fa_s=()
-  lmp_s=()
+  lmp_s=() measure_steps=()
   for ((r = 1; r <= repeats; ++r)); do
     for t in $thread_list; do
       line=$("$fa_bench" "$data" --steps "$steps" --stress-control --pressure "$p_a" \
         --tau-ratio "$tau_ratio" --drag 0.01 --threads "$t")
       fa_s[$t]+="$(field "$line" seconds) "
+      if [[ $t == "${thread_list%% *}" ]]; then measure_steps+=("$(field "$line" measure_steps)"); fi
     done
     (cd "$logs" && lmp -in in.protocol -var data "$data" -var steps "$steps" -var pxy "$pxy" \
       -log "$logs/lmp.log" -screen none) || die "LAMMPS failed: see $logs/lmp.log"
@@ -109,6 +110,10 @@ for phase in dense dilute; do
       "$(awk -v a="$lmp_median" -v b="$m" 'BEGIN { printf "%.2f", a / b }')x LAMMPS serial"
     result[$phase,$t]=$(awk -v a="$lmp_median" -v b="$m" 'BEGIN { printf "%.2f", a / b }')
   done
+  # One output's measurement (contact network, stress, fabric) on the phase's final state, in
+  # steps of the run: a run measures once per output interval (250 steps at the paper's).
+  echo "N=$n $phase phase: one measurement costs $(median "${measure_steps[@]}") steps" \
+    "(flowarrest ${thread_list%% *} thread(s), median of $repeats)"
 done
 first=${thread_list%% *}
 echo "speedup_vs_lammps_serial_protocol_dilute N=$n: ${result[dilute,$first]}"

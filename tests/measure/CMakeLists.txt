@@ -6,7 +6,7 @@ flowarrest_test(measure_unit_test unit
   net_strain_arrest_test.cpp)
 flowarrest_test(measure_validation_test validation
   synthetic_fabric_test.cpp
-  measurement_cost_test.cpp)
+  contact_network_reuse_test.cpp)
 # Runs LAMMPS (`lmp` on PATH, or $FLOWARREST_LMP) and fails when it is missing.
 flowarrest_test(fabric_lammps_test lammps
   fabric_lammps_test.cpp
