@@ -260,19 +260,31 @@ def table(args):
     md += ["", "Means ± standard deviations over the seeds that arrested with both engines:", "",
            "| mu_s | engine | runs | t_c | t_stop | phi | z | a_c | a_n |",
            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"] + means
-    md += ["", "All arrested runs of each engine as samples: median (runs), and the two-sided "
+    md += ["", "All arrested runs of each engine as samples, up to the shorter of the two engines' "
+           "t_max (a run can arrest later only in the engine that ran longer, so its runs that did "
+           "would bias the comparison): median (runs), and the two-sided "
            "Mann-Whitney U and Kolmogorov-Smirnov tests' p-values for the same distribution "
            "(t_c - t_stop: the drag's delay of the paper's criterion):", "",
            "| mu_s | quantity | LAMMPS | flowarrest | Mann-Whitney p | Kolmogorov-Smirnov p |",
            "| --- | --- | --- | --- | --- | --- |"]
+    later = []
     def delay(t_c, t_stop):
         return None if t_c is None or t_stop is None else t_c - t_stop
 
     crossed = []
     for mu_s in sorted({s["mu_s"] for s in summaries}, reverse=True):
-        ours = [r for r in flowarrest_rows(args.flowarrest, mu_s).values()
-                if r["outcome"] == "arrested"]
-        theirs = [s for s in summaries if s["mu_s"] == mu_s and s["outcome"] == "arrested"]
+        rows = flowarrest_rows(args.flowarrest, mu_s).values()
+        group = [s for s in summaries if s["mu_s"] == mu_s]
+        if not rows or not group:
+            continue
+        horizon = min(min(s["t_max"] for s in group), min(number(r["t_max"]) for r in rows))
+        ours = [r for r in rows if r["outcome"] == "arrested" and number(r["t_c"]) <= horizon]
+        theirs = [s for s in group if s["outcome"] == "arrested" and s["t_c"] <= horizon]
+        left_out = (sum(r["outcome"] == "arrested" for r in rows) - len(ours),
+                    sum(s["outcome"] == "arrested" for s in group) - len(theirs))
+        if any(left_out):
+            later.append(f"mu_s = {mu_s:g}: {left_out[1]} LAMMPS and {left_out[0]} flowarrest runs "
+                         f"arrested after t = {horizon:g}")
         for key in ("t_c", "t_stop", "t_c - t_stop", "phi", "z", "a_c", "a_n"):
             if key == "t_c - t_stop":
                 a = [delay(s["t_c"], s.get("t_stop")) for s in theirs]
@@ -294,6 +306,8 @@ def table(args):
             r, p = stats.spearmanr(*zip(*pairs))
             crossed.append(f"mu_s = {mu_s:g}: Spearman r = {r:.2f} (p = {p:.2g}) over the {len(pairs)} seeds "
                            "that arrested with both")
+    if later:
+        md += ["", "Left out of the samples above: " + "; ".join(later) + "."]
     if crossed:
         md += ["", "A seed's t_c with LAMMPS against its t_c with flowarrest (the same starting state): "
                + "; ".join(crossed) + "."]

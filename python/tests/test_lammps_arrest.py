@@ -8,6 +8,7 @@ an arrest placed at a known interval and tensors whose invariants are known in c
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -153,6 +154,37 @@ class RunTest(unittest.TestCase):
         self.assertIsNone(s["t_c"])
         self.assertIsNone(s["t_stop"])
         self.assertEqual(s["values_at"], "end")
+
+
+class TableTest(unittest.TestCase):
+    def test_runs_that_arrest_after_the_shorter_t_max_are_left_out_of_the_samples(self):
+        # LAMMPS ran to t_max 40, flowarrest to 100: flowarrest's run arrested at 70 could not
+        # have arrested as a LAMMPS run, so the samples' medians stop at 40.
+        tmp = tempfile.mkdtemp(prefix="lammps-arrest-test-")
+        self.addCleanup(shutil.rmtree, tmp)
+        out, ours = os.path.join(tmp, "lammps"), os.path.join(tmp, "studies")
+        for seed, t_c in [(1, 10.0), (2, 20.0), (3, 30.0)]:
+            d = os.path.join(out, "mu_s=1", f"seed={seed:04d}")
+            os.makedirs(d)
+            summary = {"engine": "lammps", "seed": seed, "n": 2, "mu_s": 1.0, "tau_ratio": 0.5,
+                       "outcome": "arrested", "t_c": t_c, "t_stop": t_c - 5, "t_end": t_c + 1,
+                       "t_max": 40.0, "values_at": "arrest", "phi": 0.58, "z": 3.7, "mu": 0.5,
+                       "a_c": 0.46, "a_n": 0.42, "wall_seconds": 1.0, "ns_per_particle_step": 9.0}
+            with open(os.path.join(d, "summary.json"), "w") as f:
+                json.dump(summary, f)
+        os.makedirs(os.path.join(ours, "fig6_paper_mu1"))
+        columns = "seed,status,outcome,t_c,t_stop,t_end,t_max,phi,z,a_c,a_n"
+        rows = [f"{seed},finished,arrested,{t_c},{t_c - 5},{t_c + 1},100,0.58,3.7,0.46,0.42"
+                for seed, t_c in [(1, 12.0), (2, 22.0), (3, 70.0)]]
+        with open(os.path.join(ours, "fig6_paper_mu1", "ensemble.csv"), "w") as f:
+            f.write(columns + "\n" + "\n".join(rows) + "\n")
+        subprocess.run([sys.executable, SCRIPT, "table", out, "--flowarrest", ours], check=True,
+                       capture_output=True)
+        with open(os.path.join(out, "table.md")) as f:
+            table = f.read()
+        # flowarrest's median over its two runs up to t = 40 (12 and 22), not over all three
+        self.assertIn("| 1 | t_c | 20 (3) | 17 (2) |", table)
+        self.assertIn("0 LAMMPS and 1 flowarrest runs arrested after t = 40", table)
 
 
 if __name__ == "__main__":
