@@ -161,6 +161,13 @@ struct AddOrKeep {
 
 }  // namespace detail
 
+// Whether the force loop over a list of `listed_pairs` is cut into several blocks, which it
+// spreads over threads; a list of up to 8192 pairs (a dilute gas, or the paper's N = 1000) is
+// one block, evaluated on one thread.
+inline bool force_loop_is_split(std::size_t listed_pairs) {
+  return listed_pairs > detail::one_block_slots;
+}
+
 // Sets particles.force and particles.torque to the contact forces of all touching pairs, testing
 // the candidates of the list (all touching pairs must be among them). The history of a candidate
 // that does not touch is erased (LAMMPS semantics). A non-null affine_gradient (the cell's L)

@@ -12,6 +12,7 @@ class VelocityVerlet {
   double dt() const { return dt_; }
   // Threads of the passes over the spheres (results do not depend on their number).
   void set_threads(int threads) { threads_ = threads; }
+  int threads() const { return threads_; }
 
   void first_half(Particles& p) const;   // kick by dt/2, drift by dt
   void second_half(Particles& p) const;  // kick by dt/2 with the new forces

@@ -19,15 +19,12 @@ Simulation::Simulation(State state, const SimulationSpec& spec)
   if (spec_.threads < 1) {
     throw InputError("threads", std::to_string(spec_.threads), "must be at least 1");
   }
-  integrator_.set_threads(spec_.threads);
-  if (spec_.stress_control) {
-    cell_integrator_.emplace(*spec_.stress_control, spec_.dt);
-    cell_integrator_->set_threads(spec_.threads);
-  }
+  if (spec_.stress_control) cell_integrator_.emplace(*spec_.stress_control, spec_.dt);
 }
 
 void Simulation::setup() {
   rebuild_neighbors();
+  follow_the_force_loop_threads();
   compute_forces(/*update_history=*/false);
   if (cell_integrator_) cell_integrator_->setup(state_.box, state_.particles, sums_.virial);
   ready_ = true;
@@ -36,7 +33,10 @@ void Simulation::setup() {
 void Simulation::step() {
   if (!ready_) setup();
   timers_.time(Phase::integrate, [&] { first_half(); });
-  timers_.time(Phase::neighbor, [&] { update_neighbors(); });
+  timers_.time(Phase::neighbor, [&] {
+    update_neighbors();
+    follow_the_force_loop_threads();
+  });
   timers_.time(Phase::force, [&] { compute_forces(/*update_history=*/true); });
   timers_.time(Phase::integrate, [&] { second_half(); });
   ++state_.step;
@@ -96,6 +96,7 @@ void Simulation::restore(Internals in) {
                                       : "the cell is fixed in this simulation");
   }
   neighbors_.restore(std::move(in.neighbors), state_.box, state_.particles);
+  follow_the_force_loop_threads();
   history_.slots() = std::move(in.springs);
   history_.erase_non_candidates(neighbors_.candidates());
   sums_ = in.sums;
@@ -121,7 +122,7 @@ void Simulation::deform(const Mat3& deformation) {
 
 void Simulation::update_neighbors() {
   const NeighborList::Staleness stale =
-      neighbors_.staleness(state_.box, state_.particles, spec_.threads);
+      neighbors_.staleness(state_.box, state_.particles, integrator_.threads());
   if (stale.list) {
     flip_cell();
     rebuild_neighbors();
@@ -159,6 +160,12 @@ void Simulation::rebuild_neighbors() {
   neighbors_.build(state_.box, state_.particles);
   history_.carry_over(neighbors_.previous_pairs(), neighbors_.pairs(), new_index_of_old);
   history_.erase_non_candidates(neighbors_.candidates());
+}
+
+void Simulation::follow_the_force_loop_threads() {
+  const int threads = force_loop_is_split(neighbors_.pairs().pairs()) ? spec_.threads : 1;
+  integrator_.set_threads(threads);
+  if (cell_integrator_) cell_integrator_->set_threads(threads);
 }
 
 void Simulation::compute_forces(bool update_history) {

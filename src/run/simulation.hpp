@@ -114,6 +114,12 @@ class Simulation {
   void flip_cell();
   void rebuild_neighbors();
   void compute_forces(bool update_history);
+  // The threads of the loops over the spheres follow the force loop's: while the list is one
+  // block (a dilute gas; N ~ 1000), the force loop runs on one thread and so does everything
+  // else, since the passes over the spheres then cost more on two threads than on one (each
+  // core would read what the other wrote: docs/performance.md). Every loop gives the same
+  // results on any number of threads, so this changes no number.
+  void follow_the_force_loop_threads();
 
   State state_;
   SimulationSpec spec_;

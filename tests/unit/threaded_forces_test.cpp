@@ -13,6 +13,7 @@
 #include "contact/pair_forces.hpp"
 #include "core/chunks.hpp"
 #include "neighbor/neighbor_list.hpp"
+#include "particles/initial_state.hpp"
 #include "run/simulation.hpp"
 #include "test_random.hpp"
 
@@ -118,6 +119,37 @@ TEST(ThreadedForces, AStressControlledRunIsTheSameOnAnyNumberOfThreads) {
     EXPECT_EQ(one.stress_control()->cell_velocity(), other.stress_control()->cell_velocity());
     EXPECT_EQ(one.history().slots(), other.history().slots()) << threads << " threads";
   }
+}
+
+// While the list is one block the force loop runs on one thread and the loops over the spheres
+// follow it (Simulation::follow_the_force_loop_threads); a gas compressed until its list outgrows
+// one block switches them to the team. The run is the same on 1 and 2 threads, bit for bit,
+// before and after the switch.
+TEST(ThreadedForces, ARunWhoseListOutgrowsOneBlockIsTheSameOnAnyNumberOfThreads) {
+  GasSpec gas;
+  gas.n = 4000;
+  gas.volume_fraction = 0.15;
+  gas.seed = 5;
+  const InitialState initial = random_gas(gas);
+  ASSERT_GT(chunk_count(gas.n), 2u) << "the test needs several chunks";
+  auto run = [&](int threads) {
+    SimulationSpec spec;
+    spec.threads = threads;
+    Simulation sim(State{initial.box, initial.particles, 0}, spec);
+    sim.run(20);
+    EXPECT_LE(sim.neighbors().pairs().pairs(), detail::one_block_slots) << "one block at first";
+    sim.deform(0.8 * Mat3::Identity());
+    sim.run(100);
+    EXPECT_GT(sim.neighbors().pairs().pairs(), detail::one_block_slots) << "several blocks then";
+    EXPECT_GT(sim.contact_sums().contacts, 100u);
+    return sim;
+  };
+  const Simulation one = run(1), two = run(2);
+  const Particles &a = one.state().particles, &b = two.state().particles;
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.velocity, b.velocity);
+  EXPECT_EQ(a.omega, b.omega);
+  EXPECT_EQ(one.history().slots(), two.history().slots());
 }
 
 }  // namespace
