@@ -6,22 +6,30 @@
 # the paper's t_c is confirmed over 200 tau0 or t = 40000; then python/lammps_arrest.py writes
 # each run's summary.json and the table beside flowarrest's runs of the same seeds.
 # Resumable: a seed whose summary.json exists is skipped (a cut-off LAMMPS run starts again).
-# Usage: examples/reproduction/lammps/run.sh [--seeds K] [--mu-s MU] [OUT]   (default: seeds
-#   1-3 of both frictions; --mu-s 1 or 0.001: that friction only; OUT =
+# Usage: examples/reproduction/lammps/run.sh [--seeds K] [--mu-s MU] [--t-max T] [OUT]
+#   (default: seeds 1-3 of both frictions; --mu-s 1 or 0.001: that friction only; --t-max: the
+#   runs' t_max, default 40000, flowarrest's ensembles run to 1e5; OUT =
 #   studies/reproduction/lammps; FLOWARREST, LMP name the executables)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/../../.." && pwd)
-seeds=3 only=
-while [[ ${1:-} == --seeds || ${1:-} == --mu-s ]]; do
-  if [[ $1 == --seeds ]]; then seeds=$2; else only=$2; fi
+seeds=3 only= t_max=40000
+while [[ ${1:-} == --seeds || ${1:-} == --mu-s || ${1:-} == --t-max ]]; do
+  [[ $# -ge 2 ]] || { echo "run.sh: $1 needs a value" >&2; exit 2; }
+  case $1 in
+    --seeds) seeds=$2 ;;
+    --mu-s) only=$2 ;;
+    --t-max)
+      [[ $2 =~ ^[0-9]+$ && $2 -gt 0 ]] || { echo "run.sh: --t-max must be a positive whole number of tau0, got '$2'" >&2; exit 2; }
+      t_max=$2 ;;
+  esac
   shift 2
 done
 out=${1:-$repo/studies/reproduction/lammps}
 fa=${FLOWARREST:-$repo/build/app/flowarrest}
 lmp=${LMP:-lmp}
 command -v "$lmp" >/dev/null || { echo "run.sh: no LAMMPS executable '$lmp' (apt-get install lammps)" >&2; exit 2; }
-p_a=1e-4 t_max=40000 interval=5 hold=200 threshold=1e-9 dt=0.02
+p_a=1e-4 interval=5 hold=200 threshold=1e-9 dt=0.02
 block_steps=$(awk -v i=$interval -v d=$dt 'BEGIN { printf "%d", i / d + 0.5 }')
 blocks=$(awk -v t=$t_max -v i=$interval 'BEGIN { printf "%d", t / i + 0.5 }')
 hold_blocks=$(awk -v h=$hold -v i=$interval 'BEGIN { printf "%d", h / i + 0.5 }')
