@@ -325,6 +325,7 @@ EnsembleCounts write_ensemble_csv(const Sweep& sweep, const std::string& dir) {
     ++(stopped_short(record, path, run.config) ? counts.remaining
        : record.state == RunState::finished    ? counts.finished
        : record.state == RunState::failed      ? counts.failed
+       : record.state == RunState::lost        ? counts.lost
                                                : counts.remaining);
     const std::vector<std::string> row = row_of(run, record);
     for (std::size_t k = 0; k < row.size(); ++k) {
@@ -444,9 +445,10 @@ EnsembleTally run_ensemble(const Sweep& sweep, const std::string& dir, WorkQueue
       // At this process's pace (other processes on the directory make it shorter).
       const double eta =
           elapsed / static_cast<double>(done_here) * static_cast<double>(counts.remaining);
-      log(fmt::format("[{}/{} done, {} running here, {} failed, {} to go, ETA {:.0f} s] {}",
-                      counts.finished, sweep.runs.size(), running, counts.failed, counts.remaining,
-                      eta, line));
+      log(fmt::format(
+          "[{}/{} done, {} running here, {} failed, {} lost, {} to go, ETA {:.0f} s] {}",
+          counts.finished, sweep.runs.size(), running, counts.failed, counts.lost, counts.remaining,
+          eta, line));
     }
   };
 

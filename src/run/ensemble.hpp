@@ -103,6 +103,7 @@ std::vector<PlannedRun> plan_ensemble(const Sweep& sweep, const std::string& dir
 struct EnsembleCounts {
   std::size_t finished = 0;
   std::size_t failed = 0;
+  std::size_t lost = 0;       // interrupted, the checkpoint gone (started only when asked)
   std::size_t remaining = 0;  // pending, interrupted, or stopped short of the sweep's t_max
 };
 

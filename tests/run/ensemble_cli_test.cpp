@@ -243,6 +243,9 @@ TEST(Ensemble, AnInterruptedRunWhoseCheckpointIsGoneIsSkippedUnlessRestarted) {
   EXPECT_NE(test::file_bytes(dir / "a.log").find(lost + ": lost (interrupted at t = "),
             std::string::npos)
       << test::file_bytes(dir / "a.log");
+  // The progress lines count it apart from the runs still to go.
+  EXPECT_NE(test::file_bytes(dir / "a.log").find(" 1 lost, 0 to go,"), std::string::npos)
+      << test::file_bytes(dir / "a.log");
   EXPECT_EQ(test::file_bytes((lost_dir / "summary.json").string()), summary);
   const auto after = results(dir / "stopped/ensemble.csv");
   const auto reference = results(dir / "whole/ensemble.csv");
