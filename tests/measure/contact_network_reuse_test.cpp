@@ -1,6 +1,6 @@
 // The contact network is rebuilt at every output of a run: it must reuse its arrays rather than
 // reallocate them each time. (What a measurement costs against a step is a benchmark figure:
-// flowarrest_bench's measure_steps, docs/performance.md.)
+// flowarrest_bench's measure_steps, docs/measurements.md.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
