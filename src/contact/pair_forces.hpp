@@ -213,7 +213,7 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   }
   bounds[blocks] = candidates.size();
 
-  const bool several = threaded && threaded->threads() > 1 && blocks > 1;
+  const bool several = threaded && threaded->threads() > 1 && force_loop_is_split(list.pairs());
   block_sums.assign(blocks, {});
   block_contacts.assign(blocks, 0);
   if (!several) {

@@ -24,7 +24,6 @@ Simulation::Simulation(State state, const SimulationSpec& spec)
 
 void Simulation::setup() {
   rebuild_neighbors();
-  follow_the_force_loop_threads();
   compute_forces(/*update_history=*/false);
   if (cell_integrator_) cell_integrator_->setup(state_.box, state_.particles, sums_.virial);
   ready_ = true;
@@ -33,10 +32,7 @@ void Simulation::setup() {
 void Simulation::step() {
   if (!ready_) setup();
   timers_.time(Phase::integrate, [&] { first_half(); });
-  timers_.time(Phase::neighbor, [&] {
-    update_neighbors();
-    follow_the_force_loop_threads();
-  });
+  timers_.time(Phase::neighbor, [&] { update_neighbors(); });
   timers_.time(Phase::force, [&] { compute_forces(/*update_history=*/true); });
   timers_.time(Phase::integrate, [&] { second_half(); });
   ++state_.step;
@@ -160,6 +156,7 @@ void Simulation::rebuild_neighbors() {
   neighbors_.build(state_.box, state_.particles);
   history_.carry_over(neighbors_.previous_pairs(), neighbors_.pairs(), new_index_of_old);
   history_.erase_non_candidates(neighbors_.candidates());
+  follow_the_force_loop_threads();  // only a new list changes the pairs' count
 }
 
 void Simulation::follow_the_force_loop_threads() {
