@@ -17,7 +17,9 @@ struct ContactBatch {
   static constexpr std::size_t stride = capacity + 8;
   std::size_t size = 0;
   // Filled by the selection stage.
-  alignas(64) std::uint32_t i[stride], j[stride], slot[stride];
+  // The pair's particles, and its candidate's index: where its spring is in the candidates'
+  // springs (contact/contact_history.hpp).
+  alignas(64) std::uint32_t i[stride], j[stride], spring[stride];
   alignas(64) double rx[stride], ry[stride], rz[stride], r_sq[stride];
   alignas(64) double m_eff[stride];
   // Filled by the gather stage.
@@ -31,8 +33,8 @@ struct ContactBatch {
   alignas(64) double tix[stride], tiy[stride], tiz[stride];
   alignas(64) double tjx[stride], tjy[stride], tjz[stride];
   alignas(64) double energy[stride];
-  // Slots of the candidates tested by the last selection call that do not touch (their springs
-  // are erased), and how many.
+  // The candidates tested by the last selection call that do not touch (their springs are
+  // erased), and how many.
   alignas(64) std::uint32_t apart[stride];
   std::size_t apart_size = 0;
 };

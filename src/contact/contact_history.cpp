@@ -4,8 +4,35 @@
 
 namespace flowarrest {
 
+std::vector<Vec3>& ContactHistory::candidate_springs(const CandidatePairs& candidates) {
+  if (copied_ && candidates.generation != 0 && candidates.generation == copied_generation_ &&
+      by_candidate_.size() == candidates.size()) {
+    return by_candidate_;
+  }
+  release();
+  const std::size_t n = candidates.size();
+  candidate_slots_.assign(candidates.slot.begin(), candidates.slot.end());
+  by_candidate_.resize(n);
+  for (std::size_t c = 0; c < n; ++c) by_candidate_[c] = xi_[candidate_slots_[c]];
+  copied_generation_ = candidates.generation;
+  copied_ = true;
+  return by_candidate_;
+}
+
+void ContactHistory::write_back() const {
+  if (!copied_) return;
+  for (std::size_t c = 0; c < by_candidate_.size(); ++c)
+    xi_[candidate_slots_[c]] = by_candidate_[c];
+}
+
+void ContactHistory::release() {
+  write_back();
+  copied_ = false;
+}
+
 void ContactHistory::carry_over(const PairList& old_list, const PairList& new_list,
                                 const std::vector<std::uint32_t>& new_index_of_old) {
+  release();
   auto now = [&](std::uint32_t old_index) {
     return new_index_of_old.empty() ? old_index : new_index_of_old[old_index];
   };
@@ -46,6 +73,7 @@ void ContactHistory::carry_over(const PairList& old_list, const PairList& new_li
 }
 
 void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
+  release();
   std::size_t next = 0;  // candidates are in slot order
   for (std::size_t s = 0; s < xi_.size(); ++s) {
     if (next < candidates.size() && candidates.slot[next] == s) {
@@ -57,6 +85,7 @@ void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
 }
 
 std::size_t ContactHistory::nonzero() const {
+  write_back();
   return static_cast<std::size_t>(
       std::count_if(xi_.begin(), xi_.end(), [](const Vec3& v) { return !Declared::empty(v); }));
 }

@@ -36,7 +36,7 @@ inline void gather_inputs_scalar(ContactBatch& b, const Particles& p,
     b.vx[k] = v.x(), b.vy[k] = v.y(), b.vz[k] = v.z();
     const Vec3 spin = spin_sum(radius_i, p.omega[i], radius_j, p.omega[j]);
     b.spin_x[k] = spin.x(), b.spin_y[k] = spin.y(), b.spin_z[k] = spin.z();
-    const Vec3& spring = springs[b.slot[k]];
+    const Vec3& spring = springs[b.spring[k]];
     b.xix[k] = spring.x(), b.xiy[k] = spring.y(), b.xiz[k] = spring.z();
   }
 }
@@ -66,7 +66,7 @@ inline void gather_inputs_avx512(ContactBatch& b, const Particles& p,
       relative[l] = _mm256_mask_blend_pd(0x8, _mm256_sub_pd(vi, vj), radius_i);
       spin[l] = _mm256_mask_blend_pd(
           0x8, _mm256_fmadd_pd(radius_j, wj, _mm256_mul_pd(radius_i, wi)), radius_j);
-      xi[l] = _mm256_maskz_loadu_pd(0x7, spring + 3 * std::size_t(b.slot[k + l]));
+      xi[l] = _mm256_maskz_loadu_pd(0x7, spring + 3 * std::size_t(b.spring[k + l]));
     }
     const Lanes4 v = transpose_8x4(relative), s = transpose_8x4(spin), x = transpose_8x4(xi);
     _mm512_store_pd(b.vx + k, v.a), _mm512_store_pd(b.vy + k, v.b);
@@ -106,7 +106,7 @@ inline void gather_inputs_avx2(ContactBatch& b, const Particles& p,
       relative[l] = _mm256_blend_pd(_mm256_sub_pd(vi, vj), radius_i, 0x8);
       spin[l] = _mm256_blend_pd(_mm256_fmadd_pd(radius_j, wj, _mm256_mul_pd(radius_i, wi)),
                                 radius_j, 0x8);
-      xi[l] = _mm256_maskload_pd(spring + 3 * std::size_t(b.slot[k + l]), three);
+      xi[l] = _mm256_maskload_pd(spring + 3 * std::size_t(b.spring[k + l]), three);
     }
     store_transposed(relative, b.vx + k, b.vy + k, b.vz + k, b.radius_i + k);
     store_transposed(spin, b.spin_x + k, b.spin_y + k, b.spin_z + k, b.radius_j + k);

@@ -184,13 +184,13 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
                                 const Mat3* affine_gradient = nullptr,
                                 ThreadedForces* threaded = nullptr) {
   const auto shifts = image_shifts(box);
-  std::vector<Vec3>& springs = history.slots();
-  if (springs.size() != list.pairs() ||
+  if (history.pairs() != list.pairs() ||
       (!candidates.empty() && candidates.slot.back() >= list.pairs())) {
-    throw SimulationError("contact forces: " + std::to_string(springs.size()) + " springs and " +
+    throw SimulationError("contact forces: " + std::to_string(history.pairs()) + " springs and " +
                           std::to_string(candidates.size()) + " candidates for " +
                           std::to_string(list.pairs()) + " listed pairs");
   }
+  std::vector<Vec3>& springs = history.candidate_springs(candidates);
   // The candidates of block b: [bounds[b], bounds[b + 1]).
   const std::size_t per_block = detail::slots_per_block(list.pairs());
   const std::size_t blocks = std::max<std::size_t>(1, (list.pairs() + per_block - 1) / per_block);

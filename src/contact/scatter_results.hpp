@@ -29,7 +29,7 @@ inline void scatter_results_scalar(const ContactBatch& b, Particles& p,
     p.force[j] -= f;
     p.torque[i] += Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
     p.torque[j] += Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
-    springs[b.slot[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
+    springs[b.spring[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
   }
 }
 
@@ -50,7 +50,7 @@ inline void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
     _mm256_store_pd(ti_at, _mm256_add_pd(_mm256_load_pd(ti_at), ti));
     _mm256_store_pd(tj_at, _mm256_add_pd(_mm256_load_pd(tj_at), tj));
     // Three numbers: the masked lane is not written, so the neighbouring spring stays as it is.
-    _mm256_mask_storeu_pd(spring + 3 * std::size_t(b.slot[k]), 0x7, xi);
+    _mm256_mask_storeu_pd(spring + 3 * std::size_t(b.spring[k]), 0x7, xi);
   };
   const __m512d zero = _mm512_setzero_pd();
   std::size_t k = 0;

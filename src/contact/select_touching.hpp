@@ -30,7 +30,7 @@
 
 namespace flowarrest::detail {
 
-// `apart_start`: apart slots already recorded by the caller in this call.
+// `apart_start`: apart candidates already recorded by the caller in this call.
 inline void select_touching_scalar(const Particles& p, const CandidatePairs& candidates,
                                    const std::array<Vec3, image_codes>& shifts, std::size_t start,
                                    std::size_t end, std::vector<Vec3>& springs, ContactBatch& b,
@@ -40,11 +40,11 @@ inline void select_touching_scalar(const Particles& p, const CandidatePairs& can
   std::size_t k = b.size, apart = apart_start;
   for (std::size_t c = start; c < end; ++c) {
     const std::uint32_t i = candidates.owner[c], j = candidates.partner[c];
-    const std::uint32_t s = candidates.slot[c];
+    const std::uint32_t s = static_cast<std::uint32_t>(c);  // the spring's index
     const Vec3 r_ij = position[i] - position[j] - shifts[candidates.image[c]];
     const double r_sq = squared_length(r_ij);
     const bool touching = spheres_overlap(r_sq, radius[i], radius[j]);
-    b.i[k] = i, b.j[k] = j, b.slot[k] = s, b.m_eff[k] = candidates.reduced_mass[c];
+    b.i[k] = i, b.j[k] = j, b.spring[k] = s, b.m_eff[k] = candidates.reduced_mass[c];
     b.rx[k] = r_ij.x(), b.ry[k] = r_ij.y(), b.rz[k] = r_ij.z(), b.r_sq[k] = r_sq;
     b.apart[apart] = s;
     k += touching;
@@ -64,8 +64,8 @@ inline void select_touching_avx512(const Particles& p, const CandidatePairs& can
   const double* const xyzr = PackedSpheres::numbers(packed.position);
   const std::uint32_t* const owner = candidates.owner.data();
   const std::uint32_t* const partner = candidates.partner.data();
-  const std::uint32_t* const slot = candidates.slot.data();
   const std::uint32_t* const image = candidates.image.data();
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   std::size_t k = b.size, apart = 0;
   std::size_t c = start;
   for (; c + 8 <= end; c += 8) {
@@ -93,8 +93,12 @@ inline void select_touching_avx512(const Particles& p, const CandidatePairs& can
     };
     keep_indices(b.i + k, owner, touching);
     keep_indices(b.j + k, partner, touching);
-    keep_indices(b.slot + k, slot, touching);
-    keep_indices(b.apart + apart, slot, not_touching);
+    // The candidates' own indices: their springs' places.
+    const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(c)), lane);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.spring + k),
+                        _mm256_maskz_compress_epi32(touching, index));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.apart + apart),
+                        _mm256_maskz_compress_epi32(not_touching, index));
     keep(b.m_eff + k, _mm512_loadu_pd(candidates.reduced_mass.data() + c));
     keep(b.rx + k, r.a), keep(b.ry + k, r.b), keep(b.rz + k, r.c), keep(b.r_sq + k, r_sq);
     k += static_cast<std::size_t>(__builtin_popcount(touching));
@@ -117,7 +121,6 @@ inline void select_touching_avx2(const Particles& p, const CandidatePairs& candi
   const double* const xyzr = PackedSpheres::numbers(packed.position);
   const std::uint32_t* const owner = candidates.owner.data();
   const std::uint32_t* const partner = candidates.partner.data();
-  const std::uint32_t* const slot = candidates.slot.data();
   const std::uint32_t* const image = candidates.image.data();
   std::size_t k = b.size, apart = 0;
   std::size_t c = start;
@@ -147,8 +150,12 @@ inline void select_touching_avx2(const Particles& p, const CandidatePairs& candi
     const int not_touching = ~touching & 0xF;
     store_kept(b.i + k, owner + c, touching);
     store_kept(b.j + k, partner + c, touching);
-    store_kept(b.slot + k, slot + c, touching);
-    store_kept(b.apart + apart, slot + c, not_touching);
+    // The candidates' own indices: their springs' places.
+    const std::uint32_t index[4] = {
+        static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(c + 1),
+        static_cast<std::uint32_t>(c + 2), static_cast<std::uint32_t>(c + 3)};
+    store_kept(b.spring + k, index, touching);
+    store_kept(b.apart + apart, index, not_touching);
     store_kept(b.m_eff + k, _mm256_loadu_pd(candidates.reduced_mass.data() + c), touching);
     store_kept(b.rx + k, x, touching), store_kept(b.ry + k, y, touching);
     store_kept(b.rz + k, z, touching), store_kept(b.r_sq + k, r_sq, touching);

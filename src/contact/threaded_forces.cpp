@@ -45,7 +45,7 @@ void ThreadedForces::add(int t, const detail::ContactBatch& b, Particles& p,
     // image is both). Adding the negated force is the same IEEE operation as subtracting it.
     add_one(t, b.i[k], f, Vec3(b.tix[k], b.tiy[k], b.tiz[k]), p);
     add_one(t, b.j[k], -f, Vec3(b.tjx[k], b.tjy[k], b.tjz[k]), p);
-    springs[b.slot[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
+    springs[b.spring[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
   }
 }
 

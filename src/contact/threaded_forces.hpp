@@ -35,7 +35,7 @@ class ThreadedForces {
   std::size_t first_block(int t) const { return first_block_[t]; }
 
   // Thread t's batch: its results added to the spheres whose first thread t is and kept for the
-  // others; the springs back into their slots.
+  // others; the springs stored back (in candidate order, contact/contact_history.hpp).
   void add(int t, const detail::ContactBatch& b, Particles& p, std::vector<Vec3>& springs);
   // After every thread's blocks: thread t adds the kept results of its share of the spheres.
   void add_kept(int t, Particles& p);

@@ -20,7 +20,8 @@ namespace flowarrest {
 
 // The candidates, one array per field (the force loop's selection loads eight of each at once):
 // the pair's particles and image, copied from the list, its slot in the list (where its spring is
-// kept), and its reduced mass m_i m_j / (m_i + m_j), computed once per choice, not at every step.
+// kept between choices; the force loop has it in candidate order, contact/contact_history.hpp),
+// and its reduced mass m_i m_j / (m_i + m_j), computed once per choice, not at every step.
 struct CandidatePairs {
   std::vector<std::uint32_t> owner, partner;
   std::vector<std::uint32_t> slot;

@@ -116,6 +116,47 @@ SimulationSpec frictional_spec(double skin, std::uint64_t sort_interval, double 
 // it is rebuilt every few steps (and the particles reordered at most rebuilds): the springs must
 // agree at every step. A history dropped, reset or attached to another pair at a rebuild would
 // show as a difference.
+// The force loop's copy of the candidates' springs (in candidate order) and the slots agree
+// whenever the slots are read, and a change of either side is seen by the other.
+TEST(ContactHistory, TheCandidatesCopyAndTheSlotsAreTheSameSprings) {
+  const PairList list = make_list({{1, 2, 3}, {2}, {3}, {}});  // slots 0..4
+  ContactHistory history;
+  const Vec3 a(1, 2, 3), b(-4, 5, 0.5), c(0.25, -0.125, 7);
+  history.slots() = {a, Vec3::Zero(), b, c, Vec3::Zero()};
+  CandidatePairs first;
+  first.resize(3);
+  first.slot = {0, 2, 3};
+  first.generation = 1001;
+  std::vector<Vec3>& springs = history.candidate_springs(first);
+  ASSERT_EQ(springs, (std::vector<Vec3>{a, b, c}));
+  const Vec3 changed(0.5, 0.5, -0.5);
+  springs[1] = changed;  // as the force loop advances a spring
+  springs[2].setZero();  // and erases one
+  const ContactHistory& reader = history;
+  EXPECT_EQ(reader.slots(),
+            (std::vector<Vec3>{a, Vec3::Zero(), changed, Vec3::Zero(), Vec3::Zero()}));
+  EXPECT_EQ(history.nonzero(), 2u);
+  EXPECT_EQ(&history.candidate_springs(first), &springs) << "the same choice: the same copy";
+  EXPECT_EQ(history.candidate_springs(first)[1], changed);
+
+  // A change through the slots reaches the next copy.
+  history.slots()[0] = c;
+  EXPECT_EQ(history.candidate_springs(first)[0], c);
+
+  // A new choice: the last one's springs are written back before the new ones are copied out.
+  history.candidate_springs(first)[0] = b;
+  CandidatePairs second = first;
+  second.slot = {0, 1, 2};
+  second.generation = 1002;
+  EXPECT_EQ(history.candidate_springs(second), (std::vector<Vec3>{b, Vec3::Zero(), changed}));
+
+  // The list's carry-over sees the copy's springs: (0,1) a new pair, (0,2) changed.
+  history.candidate_springs(second)[1] = a;
+  const PairList same = list;
+  history.carry_over(list, same);
+  EXPECT_EQ(history.slots(), (std::vector<Vec3>{b, a, changed, Vec3::Zero(), Vec3::Zero()}));
+}
+
 TEST(ContactHistory, SpringsSurviveRebuildsAndReorderingDuringARun) {
   Simulation once(sheared_rows(), frictional_spec(2.0, 0, 0.5));
   Simulation often(sheared_rows(), frictional_spec(0.05, 3, 0.5));

@@ -239,7 +239,7 @@ void expect_stages_equal_the_scalar_ones(std::uint64_t seed, Select select, Gath
   const auto shifts = image_shifts(box);
   detail::PackedSpheres packed;
   packed.pack(p, shifts);
-  std::vector<Vec3> springs(neighbors.pairs().pairs());
+  std::vector<Vec3> springs(candidates.size());  // in candidate order, as the force loop has them
   for (Vec3& xi : springs) xi = random.vector(-1e-3, 1e-3);
 
   using Batch = detail::ContactBatch;
@@ -257,7 +257,7 @@ void expect_stages_equal_the_scalar_ones(std::uint64_t seed, Select select, Gath
     // too: the same in both.
     std::copy_n(scalar->i, size, vectorised->i);
     std::copy_n(scalar->j, size, vectorised->j);
-    std::copy_n(scalar->slot, size, vectorised->slot);
+    std::copy_n(scalar->spring, size, vectorised->spring);
     detail::select_touching_scalar(p, candidates, shifts, next, end, scalar_springs, *scalar);
     select(p, candidates, shifts, packed, next, end, vectorised_springs, *vectorised);
     ASSERT_EQ(scalar->size, vectorised->size) << "candidates " << next << " to " << end;
@@ -265,7 +265,7 @@ void expect_stages_equal_the_scalar_ones(std::uint64_t seed, Select select, Gath
     for (std::size_t k = size; k < scalar->size; ++k) {
       for (auto [a, b] : {std::pair{scalar->i, vectorised->i},
                           {scalar->j, vectorised->j},
-                          {scalar->slot, vectorised->slot}}) {
+                          {scalar->spring, vectorised->spring}}) {
         ASSERT_EQ(a[k], b[k]) << "lane " << k;
       }
       for (auto [a, b] : {std::pair{scalar->m_eff, vectorised->m_eff},
