@@ -91,11 +91,14 @@ TEST(Protocol, LowShearStressArrests) {
       "[cell]\nshear_drag = 2e-3\n[arrest]\ncriterion = \"gamma_dot\"\nhold_time = 200\n");
   EXPECT_EQ(r.summary["outcome"], "arrested");
   // The net-strain criterion saw the strain stop long before the paper's t_c: the drag-set delay
-  // of docs/arrest.md.
+  // of docs/arrest.md. The back-dated t_stop is the start of the strain plateau that holds until
+  // t_c, so it precedes t_c; it need not precede t_arrest: where the strain creeps by more than the
+  // plateau tolerance after the net-strain criterion fired, the plateau starts after t_arrest (a
+  // build with other FMA contractions gave t_stop 3893 > t_arrest 3589, t_c 9549).
   const double t_stop = r.summary["arrest"]["t_stop"].get<double>();
   EXPECT_LT(r.summary["arrest"]["t_arrest"].get<double>(),
             r.summary["arrest"]["t_c"].get<double>());
-  EXPECT_LT(t_stop, r.summary["arrest"]["t_arrest"].get<double>());
+  EXPECT_LT(t_stop, r.summary["arrest"]["t_c"].get<double>());
   EXPECT_EQ(r.summary["stop_reason"], "arrested");
   EXPECT_FALSE(r.summary["censored"].get<bool>());
   const double t_c = r.summary["arrest"]["t_c"].get<double>();
