@@ -10,13 +10,17 @@ std::vector<Vec3>& ContactHistory::candidate_springs(const CandidatePairs& candi
     return by_candidate_;
   }
   release();
+  copy_out(candidates);
+  return by_candidate_;
+}
+
+void ContactHistory::copy_out(const CandidatePairs& candidates) {
   const std::size_t n = candidates.size();
   candidate_slots_.assign(candidates.slot.begin(), candidates.slot.end());
   by_candidate_.resize(n);
   for (std::size_t c = 0; c < n; ++c) by_candidate_[c] = xi_[candidate_slots_[c]];
   copied_generation_ = candidates.generation;
   copied_ = true;
-  return by_candidate_;
 }
 
 void ContactHistory::write_back() const {
@@ -73,15 +77,13 @@ void ContactHistory::carry_over(const PairList& old_list, const PairList& new_li
 }
 
 void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
+  // The candidates' springs are copied out, as the force loop will want them, and then every slot
+  // is cleared: the copy is written back before the slots are read. Clearing all is a fill; testing
+  // each slot for a candidate was a branch as unpredictable as whether the pair is near (it took
+  // as long as choosing the candidates, docs/performance.md).
   release();
-  std::size_t next = 0;  // candidates are in slot order
-  for (std::size_t s = 0; s < xi_.size(); ++s) {
-    if (next < candidates.size() && candidates.slot[next] == s) {
-      ++next;
-    } else {
-      xi_[s].setZero();
-    }
-  }
+  copy_out(candidates);
+  std::fill(xi_.begin(), xi_.end(), Vec3::Zero());
 }
 
 std::size_t ContactHistory::nonzero() const {

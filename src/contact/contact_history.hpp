@@ -65,6 +65,8 @@ class ContactHistory {
   // Copies the candidates' springs back into their slots; release() also lets go of them.
   void write_back() const;
   void release();
+  // Copies the springs of `candidates` out of their slots (after release()).
+  void copy_out(const CandidatePairs& candidates);
 
   struct Carried {
     std::uint32_t partner;
