@@ -212,6 +212,8 @@ nlohmann::json run_performance(const Protocol& protocol) {
   perf["ns_per_particle_step_with_outputs"] =
       particle_steps > 0 ? 1e9 * s.wall_seconds / particle_steps : 0.0;
   perf["neighbor_builds"] = sim.neighbors().builds();
+  // Of this invocation: checkpoints do not keep the candidates (neighbor/neighbor_list.hpp).
+  perf["candidate_choices"] = sim.neighbors().candidate_choices();
   perf["flips"] = sim.flips();
   return perf;
 }

@@ -89,6 +89,8 @@ class Resume : public ::testing::Test {
     ASSERT_GT(cost["flips"].get<int>(), 0);
     ASSERT_GT(s["final"]["phi"].get<double>(), 0.55);
     ASSERT_GT(cost["neighbor_builds"].get<int>(), 100);
+    // Chosen at every build and between builds as the spheres move.
+    ASSERT_GT(cost["candidate_choices"].get<int>(), cost["neighbor_builds"].get<int>());
     reference_valid_ = true;
   }
   static void TearDownTestSuite() {
