@@ -48,7 +48,7 @@ struct RunConfig {
   struct Integration {
     double dt = 0.02;
     double skin = 0.3;
-    double candidate_gap = 0.05;
+    double candidate_gap = 0.005;
     std::uint64_t sort_interval = 1000;
   } integration;
   struct Stress {

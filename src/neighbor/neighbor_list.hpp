@@ -24,7 +24,7 @@ class NeighborList {
   // Pairs are listed when their surfaces are closer than skin, and are contact candidates when
   // closer than candidate_gap (a gap larger than the skin is taken as the skin).
   explicit NeighborList(double skin, double candidate_gap = default_candidate_gap);
-  static constexpr double default_candidate_gap = 0.05;
+  static constexpr double default_candidate_gap = 0.005;
 
   double skin() const { return skin_; }
   double candidate_gap() const { return candidate_gap_; }

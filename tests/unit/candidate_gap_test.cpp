@@ -52,7 +52,7 @@ Outcome run_with_gap(double gap) {
 }
 
 TEST(CandidateGap, TrajectoryDoesNotDependOnIt) {
-  const Outcome small = run_with_gap(0.02);
+  const Outcome small = run_with_gap(NeighborList::default_candidate_gap);
   const Outcome all = run_with_gap(0.3);  // the skin: every listed pair is tested
   ASSERT_EQ(small.builds, all.builds);
   // The small gap chose its candidates again many times between builds and tested fewer pairs.
