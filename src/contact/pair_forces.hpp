@@ -228,14 +228,16 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
     detail::finish_force_sums(packed, p);
   } else {
     packed.prepare(p.size(), shifts, /*use_sums=*/false);
-    const std::int64_t chunks = static_cast<std::int64_t>(chunk_count(p.size()));
+    const std::size_t chunks = chunk_count(p.size());
 #pragma omp parallel num_threads(threaded->threads())
     {
-      // Each thread packs and clears the chunks of spheres that it integrates (core/chunks.hpp
-      // shares them out the same way), so that their cache lines stay in its core's caches.
-#pragma omp for schedule(static) nowait
-      for (std::int64_t c = 0; c < chunks; ++c) {
-        const std::size_t begin = static_cast<std::size_t>(c) * chunk_size;
+      // The team may be smaller than asked for; the work is shared out among those there are.
+      const int team = omp_get_num_threads(), t = omp_get_thread_num();
+      // Each thread packs and clears the chunks of spheres that it integrates (core/chunks.hpp),
+      // so that their cache lines stay in its core's caches.
+      for (std::size_t c = first_chunk(chunks, team, t); c < first_chunk(chunks, team, t + 1);
+           ++c) {
+        const std::size_t begin = c * chunk_size;
         const std::size_t end = std::min(p.size(), begin + chunk_size);
         packed.pack_spheres(p, begin, end);
         for (std::size_t i = begin; i < end; ++i) {
@@ -243,10 +245,8 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
           p.torque[i].setZero();
         }
       }
-      // The team may be smaller than asked for; the blocks are shared out among those there are.
 #pragma omp single
-      threaded->prepare(candidates, p.size(), bounds, omp_get_num_threads());
-      const int t = omp_get_thread_num();
+      threaded->prepare(candidates, p.size(), bounds, team);
       const detail::AddOrKeep keep{*threaded, t, p, springs};
       for (std::size_t b = threaded->first_block(t); b < threaded->first_block(t + 1); ++b) {
         block_sums[b] = detail::block_forces(model, p, candidates, shifts, packed, bounds[b],

@@ -19,16 +19,24 @@ void ThreadedForces::prepare(const CandidatePairs& candidates, std::size_t parti
     kept_.assign(team, std::vector<std::vector<Kept>>(team));
   }
   if (generation_ == candidates.generation && team_ == team && claimed_blocks_ == first_block_ &&
-      first_thread_.size() == particles) {
+      at_once_.size() == particles) {
     return;
   }
-  // The threads' candidates are visited in thread order: the first to hold a sphere claims it.
-  constexpr std::int32_t none = -1;
-  first_thread_.assign(particles, none);
+  const std::size_t chunks = chunk_count(particles);
+  chunk_thread_.resize(chunks);
+  for (int t = 0; t < team; ++t) {
+    for (std::size_t c = first_chunk(chunks, team, t); c < first_chunk(chunks, team, t + 1); ++c) {
+      chunk_thread_[c] = t;
+    }
+  }
+  // The threads' candidates are visited in thread order: the first to hold a sphere is the first
+  // to add to its sums. Where that is not the sphere's own thread, all its results are kept.
+  constexpr std::int32_t none = -1, unclaimed = -2;
+  at_once_.assign(particles, unclaimed);
   for (int t = 0; t < team; ++t) {
     for (std::size_t c = bounds[first_block_[t]]; c < bounds[first_block_[t + 1]]; ++c) {
       for (const std::uint32_t s : {candidates.owner[c], candidates.partner[c]}) {
-        if (first_thread_[s] == none) first_thread_[s] = t;
+        if (at_once_[s] == unclaimed) at_once_[s] = chunk_thread_[s / chunk_size] == t ? t : none;
       }
     }
   }
@@ -50,8 +58,8 @@ void ThreadedForces::add(int t, const detail::ContactBatch& b, Particles& p,
 }
 
 void ThreadedForces::add_kept(int t, Particles& p) {
-  // Thread 0's results were all added at once (it is the first thread of all its spheres).
-  for (int from = 1; from < team_; ++from) {
+  // In thread order: a sphere's results from an earlier thread are earlier terms of its sum.
+  for (int from = 0; from < team_; ++from) {
     std::vector<Kept>& kept = kept_[from][t];
     for (const Kept& k : kept) {
       p.force[k.sphere] += k.force;

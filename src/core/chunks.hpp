@@ -7,6 +7,8 @@
 // region, as the loops did before threads.
 #pragma once
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -29,6 +31,14 @@ template <class Body>
   body(std::size_t{0}, std::size_t{0}, n);
 }
 
+// The chunks of thread t of a team of `team`: [first_chunk(chunks, team, t), first_chunk(chunks,
+// team, t + 1)), contiguous runs of nearly equal length in thread order. Every loop over the
+// spheres shares them out so, and the force loop knows it (contact/threaded_forces.hpp): each
+// sphere's data is written by one core only, the one that integrates it.
+inline std::size_t first_chunk(std::size_t chunks, int team, int t) {
+  return chunks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
+}
+
 // Calls body(chunk, begin, end) for every chunk of [0, n), spread over `threads` threads.
 template <class Body>
 void for_each_chunk(std::size_t n, int threads, Body&& body) {
@@ -36,11 +46,14 @@ void for_each_chunk(std::size_t n, int threads, Body&& body) {
     call_out_of_line(body, n);
     return;
   }
-  const std::int64_t chunks = static_cast<std::int64_t>(chunk_count(n));
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
-  for (std::int64_t c = 0; c < chunks; ++c) {
-    const std::size_t begin = static_cast<std::size_t>(c) * chunk_size;
-    body(static_cast<std::size_t>(c), begin, std::min(n, begin + chunk_size));
+  const std::size_t chunks = chunk_count(n);
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const int team = omp_get_num_threads(), t = omp_get_thread_num();
+    for (std::size_t c = first_chunk(chunks, team, t); c < first_chunk(chunks, team, t + 1); ++c) {
+      const std::size_t begin = c * chunk_size;
+      body(c, begin, std::min(n, begin + chunk_size));
+    }
   }
 }
 
