@@ -128,18 +128,8 @@ std::array<double, 6> kinetic_sums(const Particles& p, double rotation, std::siz
   return {xx, yy, zz, xy, xz, yz};
 }
 
-}  // namespace
-
-Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
-  // Summed by chunks (core/chunks.hpp), so that the tensor does not depend on the threads.
-  const double rotation = spec_.rotational_kinetic_stress ? 1.0 : 0.0;
-  // (A reference: the threads of the loop must write into this thread's vector, not their own.)
-  thread_local std::vector<std::array<double, 6>> partial_sums;
-  std::vector<std::array<double, 6>>& partial = partial_sums;
-  partial.assign(std::max<std::size_t>(1, chunk_count(p.size())), {});
-  for_each_chunk(p.size(), threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
-    partial[c] = kinetic_sums(p, rotation, begin, end);
-  });
+// The kinetic tensor from the sums of the chunks, added in chunk order.
+Mat3 kinetic_tensor_of(const std::vector<std::array<double, 6>>& partial) {
   std::array<double, 6> sum{};
   for (const auto& q : partial) {
     for (int k = 0; k < 6; ++k) sum[k] += q[k];
@@ -147,6 +137,26 @@ Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
   Mat3 k;
   k << sum[0], sum[3], sum[4], sum[3], sum[1], sum[5], sum[4], sum[5], sum[2];
   return k;
+}
+
+// The chunks' sums, one array per thread that asks: the threads of a loop must write into the
+// asking thread's vector (taken by reference), not their own.
+std::vector<std::array<double, 6>>& chunk_sums_for(std::size_t particles) {
+  thread_local std::vector<std::array<double, 6>> partial_sums;
+  partial_sums.assign(std::max<std::size_t>(1, chunk_count(particles)), {});
+  return partial_sums;
+}
+
+}  // namespace
+
+Mat3 StressControlledIntegrator::kinetic_of(const Particles& p) const {
+  // Summed by chunks (core/chunks.hpp), so that the tensor does not depend on the threads.
+  const double rotation = spec_.rotational_kinetic_stress ? 1.0 : 0.0;
+  std::vector<std::array<double, 6>>& partial = chunk_sums_for(p.size());
+  for_each_chunk(p.size(), threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
+    partial[c] = kinetic_sums(p, rotation, begin, end);
+  });
+  return kinetic_tensor_of(partial);
 }
 
 void StressControlledIntegrator::reset_reference(const Box& box) {
@@ -331,8 +341,12 @@ void StressControlledIntegrator::second_half(const Box& box, Particles& p, const
   const VelocityScaling scale(state_.cell_velocity, state_.mtk_rate, dt_);
   const double half = 0.5 * dt_;
   const IntegrationArrays a(p);
-  // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities.
-  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
+  // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities,
+  // each chunk's sums right after its kick (kinetic_of()'s sums, in one parallel loop instead of
+  // two: on two threads each loop's start and end cost some 3 us, docs/performance.md).
+  const double rotation = spec_.rotational_kinetic_stress ? 1.0 : 0.0;
+  std::vector<std::array<double, 6>>& partial = chunk_sums_for(p.size());
+  for_each_chunk(a.size, threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
 #pragma GCC ivdep
     for (std::size_t i = begin; i < end; ++i) {
       Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
@@ -340,8 +354,9 @@ void StressControlledIntegrator::second_half(const Box& box, Particles& p, const
       a.velocity[i] = v;
       a.omega[i] += (half / a.inertia[i]) * a.torque[i];
     }
+    partial[c] = kinetic_sums(p, rotation, begin, end);
   });
-  state_.kinetic_tensor = kinetic_of(p);
+  state_.kinetic_tensor = kinetic_tensor_of(partial);
   kick_cell(box, virial, state_.kinetic_tensor);
 }
 
