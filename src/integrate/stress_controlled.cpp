@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -299,9 +300,42 @@ struct VelocityScaling {
   }
 };
 
+// The spheres' half kick and drift, [begin, end). With Measure, also the largest squared
+// displacements from the probe's references in the cell `after` the drift, compared as the bits
+// of the (non-negative) doubles: the loop then vectorises as it is, an integer maximum being
+// one vector instruction (a floating-point maximum, or `omp simd`, kept it scalar).
+template <bool Measure>
+std::array<double, 2> kick_and_drift(const IntegrationArrays& a, const VelocityScaling& scale,
+                                     const AffineMap& to_middle, const AffineMap& to_end, double dt,
+                                     const DisplacementProbe& probe, const CellFrame& after,
+                                     std::size_t begin, std::size_t end) {
+  const double half = 0.5 * dt;
+  const double* const built = probe.built ? probe.built->data() : nullptr;
+  const double* const chosen = probe.chosen ? probe.chosen->data() : nullptr;
+  std::uint64_t list_bits = 0, candidate_bits = 0;
+#pragma GCC ivdep
+  for (std::size_t i = begin; i < end; ++i) {
+    Vec3 v = a.velocity[i];
+    scale(v);
+    v += (half / a.mass[i]) * a.force[i];
+    a.velocity[i] = v;
+    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+    a.position[i] = to_end(to_middle(a.position[i]) + dt * v);
+    if constexpr (Measure) {
+      const double x = a.position[i].x(), y = a.position[i].y(), z = a.position[i].z();
+      list_bits = std::max(list_bits, std::bit_cast<std::uint64_t>(
+                                          squared_displacement(after, x, y, z, built + 3 * i)));
+      candidate_bits = std::max(candidate_bits, std::bit_cast<std::uint64_t>(squared_displacement(
+                                                    after, x, y, z, chosen + 3 * i)));
+    }
+  }
+  return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};
+}
+
 }  // namespace
 
-void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& virial) {
+void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& virial,
+                                            const DisplacementProbe* probe) {
   if (!state_.ready) throw SimulationError("stress-controlled integrator: first_half before setup");
   ++state_.steps;
   // LAMMPS recomputes the kinetic tensor here; the velocities are those the last second_half()
@@ -318,20 +352,21 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
   const Box end = moved_half(middle);
   const AffineMap to_middle(box, middle), to_end(middle, end);
   const VelocityScaling scale(state_.cell_velocity, state_.mtk_rate, dt_);
-  // Locals and IntegrationArrays, so that the loop vectorises (particles/particles.hpp).
-  const double dt = dt_, half = 0.5 * dt_;
+  const double dt = dt_;
   const IntegrationArrays a(p);
-  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
-#pragma GCC ivdep
-    for (std::size_t i = begin; i < end; ++i) {
-      Vec3 v = a.velocity[i];
-      scale(v);
-      v += (half / a.mass[i]) * a.force[i];
-      a.velocity[i] = v;
-      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
-      a.position[i] = to_end(to_middle(a.position[i]) + dt * v);
-    }
-  });
+  const CellFrame after(end);
+  if (probe) {
+    std::vector<std::array<double, 2>>& chunk_max = *probe->chunk_max;
+    for_each_chunk(a.size, threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
+      chunk_max[c] =
+          kick_and_drift<true>(a, scale, to_middle, to_end, dt, *probe, after, begin, end);
+    });
+  } else {
+    for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
+      kick_and_drift<false>(a, scale, to_middle, to_end, dt, DisplacementProbe{}, after, begin,
+                            end);
+    });
+  }
   box = end;
   state_.velocity_gradient_integral += dt_ * state_.cell_velocity;
   state_.elapsed_time += dt_;

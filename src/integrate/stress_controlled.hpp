@@ -25,6 +25,7 @@
 
 #include "box/box.hpp"
 #include "core/types.hpp"
+#include "neighbor/displacement_probe.hpp"
 #include "particles/particles.hpp"
 
 namespace flowarrest {
@@ -89,8 +90,10 @@ class StressControlledIntegrator {
   // Before the new forces (LAMMPS initial_integrate): cell kick, velocity scaling, kick of v and
   // omega, drift of the spheres and of the cell. virial: the contact virial of the current forces.
   // The velocities must be those that setup(), restore() or the last second_half() left: their
-  // kinetic tensor is reused, not recomputed.
-  void first_half(Box& box, Particles& p, const Mat3& virial);
+  // kinetic tensor is reused, not recomputed. A probe (neighbor/displacement_probe.hpp) gets the
+  // spheres' displacements from its references, measured in the drift.
+  void first_half(Box& box, Particles& p, const Mat3& virial,
+                  const DisplacementProbe* probe = nullptr);
   // After the new forces (LAMMPS final_integrate): kick, velocity scaling, cell kick.
   void second_half(const Box& box, Particles& p, const Mat3& virial);
   // The cell was flipped (H -> H basis): the reference cell follows, which keeps H Sigma H^T and

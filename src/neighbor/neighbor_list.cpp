@@ -9,17 +9,17 @@
 
 #include "core/chunks.hpp"
 #include "core/errors.hpp"
+#include "neighbor/displacement_probe.hpp"
 
 namespace flowarrest {
 
 namespace {
 
 // The largest squared non-affine displacements of the spheres [begin, end) since the list's build
-// and since the candidates' choice, in one pass over raw coordinates: H is upper triangular
-// (box/box.hpp), and u_i = r_i - (o + H s_i) with s_i the fractional position at the build or
-// choice. A function of its own, taking everything as arguments, so that the loop vectorises:
-// written in the lambda of the parallel loop it stayed scalar, GCC reloading the captured
-// pointers in every iteration (3.0 ns per particle-step at N = 10^4, docs/performance.md).
+// and since the candidates' choice (integrate/displacement_probe.hpp). A function of its own,
+// taking everything as arguments, so that the loop vectorises: written in the lambda of the
+// parallel loop it stayed scalar, GCC reloading the captured pointers in every iteration (3.0 ns
+// per particle-step at N = 10^4, docs/performance.md).
 std::array<double, 2> largest_displacements(const Box& box, const std::vector<Vec3>& position,
                                             const std::vector<Vec3>& built_positions,
                                             const std::vector<Vec3>& chosen_positions,
@@ -27,24 +27,13 @@ std::array<double, 2> largest_displacements(const Box& box, const std::vector<Ve
   const double* const r = position.data()->data();
   const double* const built = built_positions.data()->data();
   const double* const chosen = chosen_positions.data()->data();
-  const Mat3& h = box.h();
-  const double ox = box.origin().x(), oy = box.origin().y(), oz = box.origin().z();
-  const double h00 = h(0, 0), h01 = h(0, 1), h02 = h(0, 2), h11 = h(1, 1), h12 = h(1, 2),
-               h22 = h(2, 2);
+  const CellFrame frame(box);
   double list_sq = 0.0, candidate_sq = 0.0;
 #pragma omp simd reduction(max : list_sq, candidate_sq)
   for (std::size_t i = begin; i < end; ++i) {
-    const double x = r[3 * i] - ox, y = r[3 * i + 1] - oy, z = r[3 * i + 2] - oz;
-    const double* const b = built + 3 * i;
-    const double bx = x - (h00 * b[0] + h01 * b[1] + h02 * b[2]);
-    const double by = y - (h11 * b[1] + h12 * b[2]);
-    const double bz = z - h22 * b[2];
-    list_sq = std::max(list_sq, bx * bx + by * by + bz * bz);
-    const double* const c = chosen + 3 * i;
-    const double cx = x - (h00 * c[0] + h01 * c[1] + h02 * c[2]);
-    const double cy = y - (h11 * c[1] + h12 * c[2]);
-    const double cz = z - h22 * c[2];
-    candidate_sq = std::max(candidate_sq, cx * cx + cy * cy + cz * cz);
+    const double x = r[3 * i], y = r[3 * i + 1], z = r[3 * i + 2];
+    list_sq = std::max(list_sq, squared_displacement(frame, x, y, z, built + 3 * i));
+    candidate_sq = std::max(candidate_sq, squared_displacement(frame, x, y, z, chosen + 3 * i));
   }
   return {list_sq, candidate_sq};
 }
@@ -191,23 +180,44 @@ void NeighborList::build_all_pairs(const Box& box, const Particles& particles) {
   }
 }
 
+bool NeighborList::has_references(std::size_t particles) const {
+  return builds_ > 0 && built_positions_.size() == particles &&
+         chosen_positions_.size() == particles;
+}
+
+DisplacementProbe NeighborList::probe(std::vector<std::array<double, 2>>& chunk_max) const {
+  chunk_max.assign(std::max<std::size_t>(1, chunk_count(built_positions_.size())), {0.0, 0.0});
+  return DisplacementProbe{built_positions_.data(), chosen_positions_.data(), &chunk_max};
+}
+
 NeighborList::Staleness NeighborList::staleness(const Box& box, const Particles& particles,
                                                 int threads) const {
-  const std::size_t n = particles.size();
-  if (builds_ == 0 || built_positions_.size() != n || chosen_positions_.size() != n) {
-    return Staleness{true, true};
-  }
-  const Mat3& h = box.h();
-  const double list_deformation = (h * built_h_inv_ - Mat3::Identity()).norm();
-  const double candidate_deformation = (h * chosen_h_inv_ - Mat3::Identity()).norm();
-  // Maxima: the same whatever the order, so on any number of threads (core/chunks.hpp).
+  if (!has_references(particles.size())) return Staleness{true, true};
   thread_local std::vector<std::array<double, 2>> chunk_max_storage;
   std::vector<std::array<double, 2>>& chunk_max = chunk_max_storage;
+  displacement_maxima(box, particles, threads, chunk_max);
+  return staleness_from(box, chunk_max);
+}
+
+void NeighborList::displacement_maxima(const Box& box, const Particles& particles, int threads,
+                                       std::vector<std::array<double, 2>>& chunk_max) const {
+  const std::size_t n = particles.size();
+  if (!has_references(n)) {
+    throw SimulationError("neighbor list: no references for " + std::to_string(n) + " spheres");
+  }
+  // Maxima: the same whatever the order, so on any number of threads (core/chunks.hpp).
   chunk_max.assign(std::max<std::size_t>(1, chunk_count(n)), {0.0, 0.0});
   for_each_chunk(n, threads, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
     chunk_max[chunk] = largest_displacements(box, particles.position, built_positions_,
                                              chosen_positions_, begin, end);
   });
+}
+
+NeighborList::Staleness NeighborList::staleness_from(
+    const Box& box, const std::vector<std::array<double, 2>>& chunk_max) const {
+  const Mat3& h = box.h();
+  const double list_deformation = (h * built_h_inv_ - Mat3::Identity()).norm();
+  const double candidate_deformation = (h * chosen_h_inv_ - Mat3::Identity()).norm();
   double list_sq = 0.0, candidate_sq = 0.0;
   for (const auto& m : chunk_max) {
     list_sq = std::max(list_sq, m[0]);

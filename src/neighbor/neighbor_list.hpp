@@ -10,10 +10,13 @@
 // gap is a pure speed setting and checkpoints need not store the candidates.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <vector>
 
 #include "box/box.hpp"
 #include "neighbor/candidate_pairs.hpp"
+#include "neighbor/displacement_probe.hpp"
 #include "neighbor/pair_list.hpp"
 #include "particles/particles.hpp"
 
@@ -55,6 +58,18 @@ class NeighborList {
     bool candidates = false;
   };
   Staleness staleness(const Box& box, const Particles& particles, int threads = 1) const;
+  // The same in two parts: the largest squared displacements of each chunk of spheres from the
+  // build and from the choice (neighbor/displacement_probe.hpp), then the decision. A drift
+  // given probe() measures the same maxima, bitwise, while it moves the spheres, so that
+  // staleness_from() of its maxima is staleness() after it without the pass. Both need the
+  // references: a list built for `particles` spheres (has_references(); else
+  // displacement_maxima() throws SimulationError); `chunk_max` receives the maxima.
+  bool has_references(std::size_t particles) const;
+  void displacement_maxima(const Box& box, const Particles& particles, int threads,
+                           std::vector<std::array<double, 2>>& chunk_max) const;
+  DisplacementProbe probe(std::vector<std::array<double, 2>>& chunk_max) const;
+  Staleness staleness_from(const Box& box,
+                           const std::vector<std::array<double, 2>>& chunk_max) const;
   bool needs_rebuild(const Box& box, const Particles& particles) const {
     return staleness(box, particles).list;
   }

@@ -39,8 +39,14 @@ void Simulation::step() {
 }
 
 void Simulation::first_half() {
+  probed_ = false;
   if (cell_integrator_) {
-    cell_integrator_->first_half(state_.box, state_.particles, sums_.virial);
+    // The drift measures the displacements that decide the list's and the candidates' staleness
+    // (neighbor/displacement_probe.hpp), when there is a list to measure them from.
+    probed_ = neighbors_.has_references(state_.particles.size());
+    const DisplacementProbe probe = probed_ ? neighbors_.probe(probed_max_) : DisplacementProbe{};
+    cell_integrator_->first_half(state_.box, state_.particles, sums_.virial,
+                                 probed_ ? &probe : nullptr);
   } else {
     integrator_.first_half(state_.particles);
   }
@@ -118,7 +124,9 @@ void Simulation::deform(const Mat3& deformation) {
 
 void Simulation::update_neighbors() {
   const NeighborList::Staleness stale =
-      neighbors_.staleness(state_.box, state_.particles, integrator_.threads());
+      probed_ ? neighbors_.staleness_from(state_.box, probed_max_)
+              : neighbors_.staleness(state_.box, state_.particles, integrator_.threads());
+  probed_ = false;
   if (stale.list) {
     flip_cell();
     rebuild_neighbors();

@@ -2,8 +2,10 @@
 // contact model and the integrator, and the step loop.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "box/box.hpp"
 #include "contact/contact_history.hpp"
@@ -135,6 +137,10 @@ class Simulation {
   std::uint64_t last_sort_step_ = 0;
   bool sorted_once_ = false;
   std::uint64_t flips_ = 0;
+  // Whether the last first_half() measured the displacements for the staleness check, and what it
+  // measured (per chunk of spheres).
+  bool probed_ = false;
+  std::vector<std::array<double, 2>> probed_max_;
 };
 
 }  // namespace flowarrest
