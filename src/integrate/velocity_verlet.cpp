@@ -1,7 +1,12 @@
 #include "integrate/velocity_verlet.hpp"
 
+#include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/chunks.hpp"
 #include "core/errors.hpp"
@@ -14,19 +19,53 @@ VelocityVerlet::VelocityVerlet(double dt) : dt_(dt) {
   }
 }
 
-// Locals and IntegrationArrays, so that the loops vectorise (particles/particles.hpp).
-void VelocityVerlet::first_half(Particles& p) const {
-  const double dt = dt_, half = 0.5 * dt_;
-  const IntegrationArrays a(p);
-  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
+namespace {
+
+// The half kick and drift of the spheres [begin, end); with Measure, also the largest squared
+// displacements from the probe's references (as in integrate/stress_controlled.cpp: a function of
+// its own, the maxima taken over the bits of the non-negative doubles, so that it vectorises).
+template <bool Measure>
+std::array<double, 2> kick_and_drift(const IntegrationArrays& a, double dt,
+                                     const DisplacementProbe& probe, const CellFrame& cell,
+                                     std::size_t begin, std::size_t end) {
+  const double half = 0.5 * dt;
+  const double* const built = probe.built ? probe.built->data() : nullptr;
+  const double* const chosen = probe.chosen ? probe.chosen->data() : nullptr;
+  std::uint64_t list_bits = 0, candidate_bits = 0;
 #pragma GCC ivdep
-    for (std::size_t i = begin; i < end; ++i) {
-      const Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
-      a.velocity[i] = v;
-      a.position[i] += dt * v;
-      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+  for (std::size_t i = begin; i < end; ++i) {
+    const Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
+    a.velocity[i] = v;
+    a.position[i] += dt * v;
+    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+    if constexpr (Measure) {
+      const double x = a.position[i].x(), y = a.position[i].y(), z = a.position[i].z();
+      list_bits = std::max(list_bits, std::bit_cast<std::uint64_t>(
+                                          squared_displacement(cell, x, y, z, built + 3 * i)));
+      candidate_bits = std::max(candidate_bits, std::bit_cast<std::uint64_t>(squared_displacement(
+                                                    cell, x, y, z, chosen + 3 * i)));
     }
-  });
+  }
+  return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};
+}
+
+}  // namespace
+
+void VelocityVerlet::first_half(const Box& box, Particles& p,
+                                const DisplacementProbe* probe) const {
+  const double dt = dt_;
+  const IntegrationArrays a(p);
+  const CellFrame cell(box);
+  if (probe) {
+    std::vector<std::array<double, 2>>& chunk_max = *probe->chunk_max;
+    for_each_chunk(a.size, threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
+      chunk_max[c] = kick_and_drift<true>(a, dt, *probe, cell, begin, end);
+    });
+  } else {
+    for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
+      kick_and_drift<false>(a, dt, DisplacementProbe{}, cell, begin, end);
+    });
+  }
 }
 
 void VelocityVerlet::second_half(Particles& p) const {

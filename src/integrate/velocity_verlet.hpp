@@ -2,6 +2,8 @@
 // v and omega, drift of r, new forces, half kick.
 #pragma once
 
+#include "box/box.hpp"
+#include "neighbor/displacement_probe.hpp"
 #include "particles/particles.hpp"
 
 namespace flowarrest {
@@ -14,7 +16,9 @@ class VelocityVerlet {
   void set_threads(int threads) { threads_ = threads; }
   int threads() const { return threads_; }
 
-  void first_half(Particles& p) const;   // kick by dt/2, drift by dt
+  // Kick by dt/2, drift by dt in the (fixed) cell `box`; a probe (neighbor/displacement_probe.hpp)
+  // gets the spheres' displacements from its references, measured in the drift.
+  void first_half(const Box& box, Particles& p, const DisplacementProbe* probe = nullptr) const;
   void second_half(Particles& p) const;  // kick by dt/2 with the new forces
 
  private:

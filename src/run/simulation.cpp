@@ -39,16 +39,15 @@ void Simulation::step() {
 }
 
 void Simulation::first_half() {
-  probed_ = false;
+  // The drift measures the displacements that decide the list's and the candidates' staleness
+  // (neighbor/displacement_probe.hpp), when there is a list to measure them from.
+  probed_ = neighbors_.has_references(state_.particles.size());
+  const DisplacementProbe probe = probed_ ? neighbors_.probe(probed_max_) : DisplacementProbe{};
   if (cell_integrator_) {
-    // The drift measures the displacements that decide the list's and the candidates' staleness
-    // (neighbor/displacement_probe.hpp), when there is a list to measure them from.
-    probed_ = neighbors_.has_references(state_.particles.size());
-    const DisplacementProbe probe = probed_ ? neighbors_.probe(probed_max_) : DisplacementProbe{};
     cell_integrator_->first_half(state_.box, state_.particles, sums_.virial,
                                  probed_ ? &probe : nullptr);
   } else {
-    integrator_.first_half(state_.particles);
+    integrator_.first_half(state_.box, state_.particles, probed_ ? &probe : nullptr);
   }
 }
 

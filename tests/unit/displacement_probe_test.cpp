@@ -3,13 +3,15 @@
 // must be those of the list's own pass over the spheres after the drift, bit for bit, or the
 // simulation would rebuild at other steps than before (and than LAMMPS), and the probe must not
 // change the drift. Here in a cell that deforms under an applied stress far from the internal
-// one, on one and two threads, with the references renewed whenever they are out of date.
+// one, and in a fixed cell, on one and two threads, with the references renewed whenever they
+// are out of date.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <vector>
 
 #include "integrate/stress_controlled.hpp"
+#include "integrate/velocity_verlet.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "test_random.hpp"
 
@@ -82,6 +84,38 @@ TEST(DisplacementProbe, TheDriftMeasuresWhatTheListsOwnPassMeasures) {
     EXPECT_GT(candidates_stale, 2) << threads << " thread(s)";
     // And the cell moved: the affine part of the displacements was not zero.
     EXPECT_GT((s.box.h() - moving_spheres().box.h()).norm(), 1e-3);
+  }
+}
+
+TEST(DisplacementProbe, TheFixedCellDriftMeasuresWhatTheListsOwnPassMeasures) {
+  for (const int threads : {1, 2}) {
+    Moving s = moving_spheres();
+    NeighborList list(0.3, 0.005);
+    list.build(s.box, s.particles);
+    VelocityVerlet verlet(0.02);
+    verlet.set_threads(threads);
+    std::vector<std::array<double, 2>> probed, passed;
+    int list_stale = 0, candidates_stale = 0;
+    for (int step = 0; step < 400; ++step) {
+      Particles copy = s.particles;
+      const DisplacementProbe probe = list.probe(probed);
+      verlet.first_half(s.box, s.particles, &probe);
+      verlet.first_half(s.box, copy);
+      ASSERT_EQ(s.particles.position, copy.position) << "step " << step;
+      list.displacement_maxima(s.box, copy, threads, passed);
+      ASSERT_EQ(probed, passed) << "step " << step << ", " << threads << " thread(s)";
+      const NeighborList::Staleness stale = list.staleness_from(s.box, probed);
+      if (stale.list) {
+        list.build(s.box, s.particles);
+        ++list_stale;
+      } else if (stale.candidates) {
+        list.choose_candidates(s.box, s.particles);
+        ++candidates_stale;
+      }
+      verlet.second_half(s.particles);
+    }
+    EXPECT_GT(list_stale, 0) << threads << " thread(s)";
+    EXPECT_GT(candidates_stale, 2) << threads << " thread(s)";
   }
 }
 
