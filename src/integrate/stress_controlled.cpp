@@ -301,9 +301,8 @@ struct VelocityScaling {
 };
 
 // The spheres' half kick and drift, [begin, end). With Measure, also the largest squared
-// displacements from the probe's references in the cell `after` the drift, compared as the bits
-// of the (non-negative) doubles: the loop then vectorises as it is, an integer maximum being
-// one vector instruction (a floating-point maximum, or `omp simd`, kept it scalar).
+// displacements from the probe's references in the cell `after` the drift. A function of its
+// own, with everything as arguments, so that the loop vectorises (neighbor/displacement_probe.hpp).
 template <bool Measure>
 std::array<double, 2> kick_and_drift(const IntegrationArrays& a, const VelocityScaling& scale,
                                      const AffineMap& to_middle, const AffineMap& to_end, double dt,
@@ -322,11 +321,8 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, const VelocityS
     a.omega[i] += (half / a.inertia[i]) * a.torque[i];
     a.position[i] = to_end(to_middle(a.position[i]) + dt * v);
     if constexpr (Measure) {
-      const double x = a.position[i].x(), y = a.position[i].y(), z = a.position[i].z();
-      list_bits = std::max(list_bits, std::bit_cast<std::uint64_t>(
-                                          squared_displacement(after, x, y, z, built + 3 * i)));
-      candidate_bits = std::max(candidate_bits, std::bit_cast<std::uint64_t>(squared_displacement(
-                                                    after, x, y, z, chosen + 3 * i)));
+      take_displacements(after, a.position[i].x(), a.position[i].y(), a.position[i].z(), built,
+                         chosen, i, list_bits, candidate_bits);
     }
   }
   return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};

@@ -22,8 +22,7 @@ VelocityVerlet::VelocityVerlet(double dt) : dt_(dt) {
 namespace {
 
 // The half kick and drift of the spheres [begin, end); with Measure, also the largest squared
-// displacements from the probe's references (as in integrate/stress_controlled.cpp: a function of
-// its own, the maxima taken over the bits of the non-negative doubles, so that it vectorises).
+// displacements from the probe's references (a function of its own, as in stress_controlled.cpp).
 template <bool Measure>
 std::array<double, 2> kick_and_drift(const IntegrationArrays& a, double dt,
                                      const DisplacementProbe& probe, const CellFrame& cell,
@@ -39,11 +38,8 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, double dt,
     a.position[i] += dt * v;
     a.omega[i] += (half / a.inertia[i]) * a.torque[i];
     if constexpr (Measure) {
-      const double x = a.position[i].x(), y = a.position[i].y(), z = a.position[i].z();
-      list_bits = std::max(list_bits, std::bit_cast<std::uint64_t>(
-                                          squared_displacement(cell, x, y, z, built + 3 * i)));
-      candidate_bits = std::max(candidate_bits, std::bit_cast<std::uint64_t>(squared_displacement(
-                                                    cell, x, y, z, chosen + 3 * i)));
+      take_displacements(cell, a.position[i].x(), a.position[i].y(), a.position[i].z(), built,
+                         chosen, i, list_bits, candidate_bits);
     }
   }
   return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};

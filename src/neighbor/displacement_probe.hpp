@@ -7,8 +7,11 @@
 // same way, while the new positions are in registers.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "box/box.hpp"
@@ -40,6 +43,23 @@ struct CellFrame {
   const double uy = (y - c.oy) - (c.h11 * s[1] + c.h12 * s[2]);
   const double uz = (z - c.oz) - c.h22 * s[2];
   return ux * ux + uy * uy + uz * uz;
+}
+
+// A drift's running maxima of the squared displacements of its spheres at (x, y, z), sphere i,
+// from the probe's two references (`built`, `chosen`: the references' numbers). Kept as the bits
+// of the (non-negative) doubles, whose order as integers is theirs as numbers: an integer
+// maximum is one vector instruction, and the drifts' loops vectorise with it under `#pragma GCC
+// ivdep`, where a floating-point maximum (or `omp simd`) kept them scalar.
+[[gnu::always_inline]] inline void take_displacements(const CellFrame& c, double x, double y,
+                                                      double z, const double* built,
+                                                      const double* chosen, std::size_t i,
+                                                      std::uint64_t& list_bits,
+                                                      std::uint64_t& candidate_bits) {
+  list_bits = std::max(
+      list_bits, std::bit_cast<std::uint64_t>(squared_displacement(c, x, y, z, built + 3 * i)));
+  candidate_bits =
+      std::max(candidate_bits,
+               std::bit_cast<std::uint64_t>(squared_displacement(c, x, y, z, chosen + 3 * i)));
 }
 
 struct DisplacementProbe {

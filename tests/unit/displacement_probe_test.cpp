@@ -40,6 +40,20 @@ Moving moving_spheres() {
   return Moving{box, std::move(p)};
 }
 
+// Renews what is out of date, as a simulation would, counting the renewals.
+struct Renewals {
+  int builds = 0, choices = 0;
+  void renew(NeighborList& list, const NeighborList::Staleness& stale, Moving& s) {
+    if (stale.list) {
+      list.build(s.box, s.particles);
+      ++builds;
+    } else if (stale.candidates) {
+      list.choose_candidates(s.box, s.particles);
+      ++choices;
+    }
+  }
+};
+
 TEST(DisplacementProbe, TheDriftMeasuresWhatTheListsOwnPassMeasures) {
   for (const int threads : {1, 2}) {
     Moving s = moving_spheres();
@@ -54,7 +68,7 @@ TEST(DisplacementProbe, TheDriftMeasuresWhatTheListsOwnPassMeasures) {
     cell.set_threads(threads);
     cell.setup(s.box, s.particles, virial);
     std::vector<std::array<double, 2>> probed, passed;
-    int list_stale = 0, candidates_stale = 0;
+    Renewals renewals;
     for (int step = 0; step < 400; ++step) {
       StressControlledIntegrator unprobed = cell;
       Moving copy = s;
@@ -70,18 +84,12 @@ TEST(DisplacementProbe, TheDriftMeasuresWhatTheListsOwnPassMeasures) {
       const NeighborList::Staleness direct = list.staleness(copy.box, copy.particles, threads);
       ASSERT_EQ(stale.list, direct.list);
       ASSERT_EQ(stale.candidates, direct.candidates);
-      if (stale.list) {
-        list.build(s.box, s.particles);
-        ++list_stale;
-      } else if (stale.candidates) {
-        list.choose_candidates(s.box, s.particles);
-        ++candidates_stale;
-      }
+      renewals.renew(list, stale, s);
       cell.second_half(s.box, s.particles, virial);
     }
     // Both references were renewed on the way, so both were measured from fresh and old ones.
-    EXPECT_GT(list_stale, 0) << threads << " thread(s)";
-    EXPECT_GT(candidates_stale, 2) << threads << " thread(s)";
+    EXPECT_GT(renewals.builds, 0) << threads << " thread(s)";
+    EXPECT_GT(renewals.choices, 2) << threads << " thread(s)";
     // And the cell moved: the affine part of the displacements was not zero.
     EXPECT_GT((s.box.h() - moving_spheres().box.h()).norm(), 1e-3);
   }
@@ -95,7 +103,7 @@ TEST(DisplacementProbe, TheFixedCellDriftMeasuresWhatTheListsOwnPassMeasures) {
     VelocityVerlet verlet(0.02);
     verlet.set_threads(threads);
     std::vector<std::array<double, 2>> probed, passed;
-    int list_stale = 0, candidates_stale = 0;
+    Renewals renewals;
     for (int step = 0; step < 400; ++step) {
       Particles copy = s.particles;
       const DisplacementProbe probe = list.probe(probed);
@@ -104,18 +112,11 @@ TEST(DisplacementProbe, TheFixedCellDriftMeasuresWhatTheListsOwnPassMeasures) {
       ASSERT_EQ(s.particles.position, copy.position) << "step " << step;
       list.displacement_maxima(s.box, copy, threads, passed);
       ASSERT_EQ(probed, passed) << "step " << step << ", " << threads << " thread(s)";
-      const NeighborList::Staleness stale = list.staleness_from(s.box, probed);
-      if (stale.list) {
-        list.build(s.box, s.particles);
-        ++list_stale;
-      } else if (stale.candidates) {
-        list.choose_candidates(s.box, s.particles);
-        ++candidates_stale;
-      }
+      renewals.renew(list, list.staleness_from(s.box, probed), s);
       verlet.second_half(s.particles);
     }
-    EXPECT_GT(list_stale, 0) << threads << " thread(s)";
-    EXPECT_GT(candidates_stale, 2) << threads << " thread(s)";
+    EXPECT_GT(renewals.builds, 0) << threads << " thread(s)";
+    EXPECT_GT(renewals.choices, 2) << threads << " thread(s)";
   }
 }
 
