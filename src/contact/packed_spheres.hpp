@@ -53,7 +53,8 @@ struct PackedSpheres {
     position.resize(n);
 #ifdef FLOWARREST_AVX512_LANES
     sums = use_sums && n <= packed_sums_max_particles;
-    if (sums) force.assign(n, Quad{}), torque.assign(n, Quad{});
+    // Cleared sphere by sphere by pack_spheres(), in the same pass.
+    if (sums) force.resize(n), torque.resize(n);
 #endif
     for (int c = 0; c < image_codes; ++c) {
       shift[4 * c] = shifts[c].x(), shift[4 * c + 1] = shifts[c].y();
@@ -67,6 +68,9 @@ struct PackedSpheres {
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3& r = p.position[i];
       position[i] = Quad{{r.x(), r.y(), r.z(), p.radius[i]}};
+    }
+    if (sums) {
+      for (std::size_t i = begin; i < end; ++i) force[i] = Quad{}, torque[i] = Quad{};
     }
 #endif
   }
