@@ -44,8 +44,8 @@ struct PackedSpheres {
     prepare(p.size(), shifts, use_sums);
     pack_spheres(p, 0, p.size());
   }
-  // The same in two parts, so that threads can pack their own spheres: the sizes, sums and
-  // shifts; then the spheres [begin, end).
+  // The same in two parts, so that threads can pack their own spheres: the sizes and shifts;
+  // then the spheres [begin, end), their sums cleared in the same pass.
   void prepare([[maybe_unused]] std::size_t n,
                [[maybe_unused]] const std::array<Vec3, image_codes>& shifts,
                [[maybe_unused]] bool use_sums) {

@@ -67,7 +67,7 @@ class ThreadedForces {
   std::vector<std::int32_t> at_once_;
   std::vector<std::int32_t> chunk_thread_;  // per chunk of spheres: the thread that integrates it
   std::vector<std::vector<std::vector<Kept>>> kept_;  // [thread that evaluated][sphere's thread]
-  // What first_thread_ was found for: the candidates' generation and the blocks of each thread.
+  // What at_once_ was found for: the candidates' generation and the blocks of each thread.
   std::uint64_t generation_ = 0;
   std::vector<std::size_t> claimed_blocks_;
 };
