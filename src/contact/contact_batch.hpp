@@ -30,8 +30,9 @@ struct ContactBatch {
   alignas(64) double xix[stride], xiy[stride], xiz[stride];
   // Results of the model.
   alignas(64) double fx[stride], fy[stride], fz[stride];
-  alignas(64) double tix[stride], tiy[stride], tiz[stride];
-  alignas(64) double tjx[stride], tjy[stride], tjz[stride];
+  // The torques over the radii (ContactForce::torque_per_radius): the scatter multiplies by each
+  // sphere's radius, so that one vector per pair is moved instead of two.
+  alignas(64) double tx[stride], ty[stride], tz[stride];
   alignas(64) double energy[stride];
   // The candidates tested by the last selection call that do not touch (their springs are
   // erased), and how many.

@@ -33,6 +33,18 @@ inline bool spheres_overlap(double r_sq, double radius_i, double radius_j) {
   return r_sq < contact * contact;
 }
 
+// A sphere's torque from a contact, R times ContactForce::torque_per_radius, rounded before it is
+// added to the sphere's sum: the empty asm hides the product from the compiler, which would fuse
+// it into the addition (one rounding) in some of the force loop's versions and not in others.
+inline double rounded(double x) {
+  asm("" : "+x"(x));
+  return x;
+}
+inline Vec3 contact_torque(double radius, const Vec3& torque_per_radius) {
+  return Vec3(rounded(radius * torque_per_radius.x()), rounded(radius * torque_per_radius.y()),
+              rounded(radius * torque_per_radius.z()));
+}
+
 // R_i omega_i + R_j omega_j (R_j omega_j fused into the sum).
 inline Vec3 spin_sum(double radius_i, const Vec3& omega_i, double radius_j, const Vec3& omega_j) {
 #ifdef __FMA__

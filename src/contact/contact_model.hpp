@@ -15,8 +15,8 @@
 //   apart, applies the declared flip at neighbour rebuilds (contact/contact_history.hpp) and
 //   keeps it in checkpoints; with update_history false it is read but not advanced (LAMMPS'
 //   setup evaluation);
-// - results: the force on i (the force on j is its negative), the torques on i and on j, the
-//   normal force's magnitude, and the pair's elastic energy.
+// - results: the force on i (the force on j is its negative), the torques on i and on j as the
+//   radii times one vector, the normal force's magnitude, and the pair's elastic energy.
 // The engine's storage knows one history, TangentialSpring (ContactHistory::Declared); the
 // concept refuses a model that declares another, so that a model with, say, a rolling spring
 // fails to compile here rather than running with a history it does not have. Such a model
@@ -44,8 +44,10 @@ using StoredHistory = TangentialSpring;
 
 struct ContactForce {
   Vec3 force_on_i;  // F_n + F_t; the force on j is its negative
-  Vec3 torque_i;
-  Vec3 torque_j;
+  // The torques on i and on j are R_i and R_j times this: the tangential force acts at the
+  // contact point, -R n from each centre's side (T_i = -R_i n x F_t). (A model with torques of
+  // its own, rolling resistance say, would need both torques here and in the batch's lanes.)
+  Vec3 torque_per_radius;
   double normal_magnitude;  // the normal force along n (negative when damping pulls)
   double elastic_energy;    // after the history update
 };

@@ -80,8 +80,8 @@ void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
     const ContactForce c = model.evaluate(g, spring, UpdateHistory, dt);
     b.xix[k] = spring.x(), b.xiy[k] = spring.y(), b.xiz[k] = spring.z();
     b.fx[k] = c.force_on_i.x(), b.fy[k] = c.force_on_i.y(), b.fz[k] = c.force_on_i.z();
-    b.tix[k] = c.torque_i.x(), b.tiy[k] = c.torque_i.y(), b.tiz[k] = c.torque_i.z();
-    b.tjx[k] = c.torque_j.x(), b.tjy[k] = c.torque_j.y(), b.tjz[k] = c.torque_j.z();
+    b.tx[k] = c.torque_per_radius.x(), b.ty[k] = c.torque_per_radius.y();
+    b.tz[k] = c.torque_per_radius.z();
     b.energy[k] = c.elastic_energy;
   }
   double w00 = 0, w01 = 0, w02 = 0, w10 = 0, w11 = 0, w12 = 0, w20 = 0, w21 = 0, w22 = 0;

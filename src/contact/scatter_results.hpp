@@ -27,8 +27,9 @@ inline void scatter_results_scalar(const ContactBatch& b, Particles& p,
     const Vec3 f(b.fx[k], b.fy[k], b.fz[k]);
     p.force[i] += f;
     p.force[j] -= f;
-    p.torque[i] += Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
-    p.torque[j] += Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
+    const Vec3 t(b.tx[k], b.ty[k], b.tz[k]);
+    p.torque[i] += contact_torque(b.radius_i[k], t);
+    p.torque[j] += contact_torque(b.radius_j[k], t);
     springs[b.spring[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
   }
 }
@@ -40,7 +41,11 @@ inline void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
   double* const force = PackedSpheres::numbers(packed.force);
   double* const torque = PackedSpheres::numbers(packed.torque);
   double* const spring = springs.data()->data();
-  auto add_pair = [&](std::size_t k, __m256d f, __m256d ti, __m256d tj, __m256d xi) {
+  auto add_pair = [&](std::size_t k, __m256d f, __m256d t, __m256d xi) {
+    // contact_torque(): the products rounded (the asm keeps them from being fused into the adds).
+    __m256d ti = _mm256_mul_pd(_mm256_broadcast_sd(b.radius_i + k), t);
+    __m256d tj = _mm256_mul_pd(_mm256_broadcast_sd(b.radius_j + k), t);
+    asm("" : "+v"(ti), "+v"(tj));
     double* const fi = force + 4 * std::size_t(b.i[k]);
     double* const fj = force + 4 * std::size_t(b.j[k]);
     _mm256_store_pd(fi, _mm256_add_pd(_mm256_load_pd(fi), f));
@@ -55,25 +60,21 @@ inline void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
   const __m512d zero = _mm512_setzero_pd();
   std::size_t k = 0;
   for (; k + 8 <= b.size; k += 8) {
-    __m256d f[8], ti[8], tj[8], xi[8];
+    __m256d f[8], t[8], xi[8];
     untranspose_8x4(
         Lanes4{_mm512_load_pd(b.fx + k), _mm512_load_pd(b.fy + k), _mm512_load_pd(b.fz + k), zero},
         f);
-    untranspose_8x4(Lanes4{_mm512_load_pd(b.tix + k), _mm512_load_pd(b.tiy + k),
-                           _mm512_load_pd(b.tiz + k), zero},
-                    ti);
-    untranspose_8x4(Lanes4{_mm512_load_pd(b.tjx + k), _mm512_load_pd(b.tjy + k),
-                           _mm512_load_pd(b.tjz + k), zero},
-                    tj);
+    untranspose_8x4(
+        Lanes4{_mm512_load_pd(b.tx + k), _mm512_load_pd(b.ty + k), _mm512_load_pd(b.tz + k), zero},
+        t);
     untranspose_8x4(Lanes4{_mm512_load_pd(b.xix + k), _mm512_load_pd(b.xiy + k),
                            _mm512_load_pd(b.xiz + k), zero},
                     xi);
-    for (int l = 0; l < 8; ++l) add_pair(k + l, f[l], ti[l], tj[l], xi[l]);
+    for (int l = 0; l < 8; ++l) add_pair(k + l, f[l], t[l], xi[l]);
   }
   for (; k < b.size; ++k) {  // the last few lanes
     add_pair(k, _mm256_setr_pd(b.fx[k], b.fy[k], b.fz[k], 0.0),
-             _mm256_setr_pd(b.tix[k], b.tiy[k], b.tiz[k], 0.0),
-             _mm256_setr_pd(b.tjx[k], b.tjy[k], b.tjz[k], 0.0),
+             _mm256_setr_pd(b.tx[k], b.ty[k], b.tz[k], 0.0),
              _mm256_setr_pd(b.xix[k], b.xiy[k], b.xiz[k], 0.0));
   }
 }

@@ -84,9 +84,9 @@ template <class Scale>
             sliding ? (has_spring ? capped.y() : xi.y()) : xi.y(),
             sliding ? (has_spring ? capped.z() : xi.z()) : xi.z());
 
-  const Vec3 n_cross_ft = n.cross(f_t);
+  // T_i = -R_i n x F_t = R_i (-(n x F_t)), bitwise: a negation is exact.
   return ContactForce{
-      normal * n + f_t, -g.radius_i * n_cross_ft, -g.radius_j * n_cross_ft, normal,
+      normal * n + f_t, -n.cross(f_t), normal,
       energy_normal * (0.5 * c.kn * overlap * overlap) + s * (0.5 * c.kt * xi.squaredNorm())};
 }
 

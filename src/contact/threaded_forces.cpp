@@ -1,5 +1,7 @@
 #include "contact/threaded_forces.hpp"
 
+#include "contact/contact_geometry.hpp"
+
 namespace flowarrest {
 
 void ThreadedForces::prepare(const CandidatePairs& candidates, std::size_t particles,
@@ -51,8 +53,9 @@ void ThreadedForces::add(int t, const detail::ContactBatch& b, Particles& p,
     const Vec3 f(b.fx[k], b.fy[k], b.fz[k]);
     // The owner's results first, as the one-thread loop adds them (a sphere paired with its own
     // image is both). Adding the negated force is the same IEEE operation as subtracting it.
-    add_one(t, b.i[k], f, Vec3(b.tix[k], b.tiy[k], b.tiz[k]), p);
-    add_one(t, b.j[k], -f, Vec3(b.tjx[k], b.tjy[k], b.tjz[k]), p);
+    const Vec3 torque(b.tx[k], b.ty[k], b.tz[k]);
+    add_one(t, b.i[k], f, contact_torque(b.radius_i[k], torque), p);
+    add_one(t, b.j[k], -f, contact_torque(b.radius_j[k], torque), p);
     springs[b.spring[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
   }
 }

@@ -45,8 +45,8 @@ ContactSums reference_forces(const Model& model, const Box& box, Particles& p, c
       const ContactForce c = model.evaluate(g, xi[s], update, dt);
       p.force[i] += c.force_on_i;
       p.force[j] -= c.force_on_i;
-      p.torque[i] += c.torque_i;
-      p.torque[j] += c.torque_j;
+      p.torque[i] += contact_torque(p.radius[i], c.torque_per_radius);
+      p.torque[j] += contact_torque(p.radius[j], c.torque_per_radius);
       sums.virial += r_ij * c.force_on_i.transpose();
       sums.elastic_energy += c.elastic_energy;
       ++sums.contacts;
@@ -302,12 +302,9 @@ void expect_stages_equal_the_scalar_ones(std::uint64_t seed, Select select, Gath
         for (auto [a, b] : {std::pair{scalar->fx, vectorised->fx},
                             {scalar->fy, vectorised->fy},
                             {scalar->fz, vectorised->fz},
-                            {scalar->tix, vectorised->tix},
-                            {scalar->tiy, vectorised->tiy},
-                            {scalar->tiz, vectorised->tiz},
-                            {scalar->tjx, vectorised->tjx},
-                            {scalar->tjy, vectorised->tjy},
-                            {scalar->tjz, vectorised->tjz}}) {
+                            {scalar->tx, vectorised->tx},
+                            {scalar->ty, vectorised->ty},
+                            {scalar->tz, vectorised->tz}}) {
           a[k] = b[k] = random.uniform(-1.0, 1.0);
         }
       }
