@@ -38,14 +38,14 @@ struct PackedSpheres {
   static double* numbers(Array& a) { return a.data()->v; }
   alignas(32) double shift[4 * image_codes];
 
-  // Packs the state and clears the sums, if used (`use_sums`: whether the caller adds into them;
-  // the threaded loop does not).
+  // Packs the state and sets whether the sums are used (`use_sums`: whether the caller adds into
+  // them; the threaded loop does not).
   void pack(const Particles& p, const std::array<Vec3, image_codes>& shifts, bool use_sums = true) {
     prepare(p.size(), shifts, use_sums);
     pack_spheres(p, 0, p.size());
   }
   // The same in two parts, so that threads can pack their own spheres: the sizes and shifts;
-  // then the spheres [begin, end), their sums cleared in the same pass.
+  // then the spheres [begin, end).
   void prepare([[maybe_unused]] std::size_t n,
                [[maybe_unused]] const std::array<Vec3, image_codes>& shifts,
                [[maybe_unused]] bool use_sums) {
@@ -53,7 +53,7 @@ struct PackedSpheres {
     position.resize(n);
 #ifdef FLOWARREST_AVX512_LANES
     sums = use_sums && n <= packed_sums_max_particles;
-    // Cleared sphere by sphere by pack_spheres(), in the same pass.
+    // Zero when they are new; take_sums() clears them again after each use.
     if (sums) force.resize(n), torque.resize(n);
 #endif
     for (int c = 0; c < image_codes; ++c) {
@@ -69,17 +69,17 @@ struct PackedSpheres {
       const Vec3& r = p.position[i];
       position[i] = Quad{{r.x(), r.y(), r.z(), p.radius[i]}};
     }
-    if (sums) {
-      for (std::size_t i = begin; i < end; ++i) force[i] = Quad{}, torque[i] = Quad{};
-    }
 #endif
   }
 
-  // Sets the particles' force and torque to the sums.
-  void unpack_sums(Particles& p) const {
+  // Sets the particles' force and torque to the sums, and clears the sums for the next force
+  // evaluation while their cache lines are at hand (a pass of their own, after the loop had
+  // moved them out of the first-level cache, cost some 2% of a step at N = 10^4).
+  void take_sums(Particles& p) {
     for (std::size_t i = 0; i < p.size(); ++i) {
       p.force[i] = Vec3(force[i].v[0], force[i].v[1], force[i].v[2]);
       p.torque[i] = Vec3(torque[i].v[0], torque[i].v[1], torque[i].v[2]);
+      force[i] = Quad{}, torque[i] = Quad{};
     }
   }
 };

@@ -81,8 +81,8 @@ inline void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
 FLOWARREST_AVX512_END
 #endif
 
-// Before the first batch, after PackedSpheres::pack() (which clears the packed sums): clears the
-// sums that scatter_results() adds to.
+// Before the first batch: clears the sums that scatter_results() adds to (the packed ones are
+// zero already, PackedSpheres::take_sums()).
 inline void clear_force_sums(const PackedSpheres& packed, Particles& p) {
   if (packed.sums) return;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -92,8 +92,8 @@ inline void clear_force_sums(const PackedSpheres& packed, Particles& p) {
 }
 
 // After the last batch: the particles' force and torque are the sums.
-inline void finish_force_sums(const PackedSpheres& packed, Particles& p) {
-  if (packed.sums) packed.unpack_sums(p);
+inline void finish_force_sums(PackedSpheres& packed, Particles& p) {
+  if (packed.sums) packed.take_sums(p);
 }
 
 inline void scatter_results(const ContactBatch& b, Particles& p,
