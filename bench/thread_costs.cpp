@@ -5,7 +5,12 @@
 //     writes, the other waits to see it and answers): what each sphere written by one core and
 //     read by the other costs;
 //   - an empty OpenMP parallel region and a barrier on two threads: what each of the step's
-//     parallel loops costs before any work is done (a step on two threads has about five).
+//     parallel loops costs before any work is done (a step on two threads has about five);
+//   - the time of one fixed piece of work (square roots and sums over an array the size of a
+//     second-level cache) on each of the two cores alone: the cores of a virtual machine, or a
+//     core whose sibling hyperthread is busy, need not be equally fast, and two threads that
+//     share the spheres equally wait for the slower one (two threads then gain at most
+//     1 + slower / faster).
 // A step of N spheres takes some 35 N ns on one core, so the regions alone cost about
 // 5 x region / (35 N ns) of it.
 #include <fmt/format.h>
@@ -17,6 +22,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -66,6 +72,27 @@ double round_trip_ns(int a, int b, int trips) {
   return pinned ? ns : -1.0;
 }
 
+// Microseconds of a fixed piece of floating-point and cache-bound work in a thread pinned to
+// `cpu`, or -1 if it could not be pinned.
+double work_us(int cpu) {
+  double us = -1.0;
+  std::thread worker([&] {
+    if (!pin_to(cpu)) return;
+    std::vector<double> numbers(32768);  // 256 KiB
+    for (std::size_t i = 0; i < numbers.size(); ++i) numbers[i] = 1.0 + 1e-3 * double(i % 97);
+    double sum = 0.0;
+    const auto start = Clock::now();
+    for (int pass = 0; pass < 100; ++pass) {
+      for (const double x : numbers) sum += std::sqrt(x) * x;
+    }
+    us = ns_since(start, 1000);
+    // Used, so that the work is not optimised away.
+    if (!(sum > 0.0)) us = -1.0;
+  });
+  worker.join();
+  return us;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -95,7 +122,13 @@ int main(int argc, char** argv) {
   }
 
   constexpr int trips = 100000, regions = 20000;
-  std::vector<double> trip, region, barrier;
+  std::vector<double> trip, region, barrier, work_a, work_b;
+  // First, before any OpenMP region: OpenMP's idle threads spin for a while after a region and
+  // would take time from the work on their core.
+  for (int r = 0; r < repeats; ++r) {
+    work_a.push_back(work_us(a));
+    work_b.push_back(work_us(b));
+  }
   for (int r = 0; r < repeats; ++r) {
     trip.push_back(round_trip_ns(a, b, trips));
     if (trip.back() < 0.0) {
@@ -121,7 +154,8 @@ int main(int argc, char** argv) {
   }
   fmt::print(
       "flowarrest_thread_costs cores={},{} repeats={} cache_line_round_trip_ns={:.0f} "
-      "omp_parallel_region_ns={:.0f} omp_barrier_ns={:.0f}\n",
-      a, b, repeats, median(trip), median(region), median(barrier));
+      "omp_parallel_region_ns={:.0f} omp_barrier_ns={:.0f} work_us_first_core={:.0f} "
+      "work_us_second_core={:.0f}\n",
+      a, b, repeats, median(trip), median(region), median(barrier), median(work_a), median(work_b));
   return 0;
 }
