@@ -6,9 +6,11 @@
 //     read by the other costs;
 //   - an empty OpenMP parallel region and a barrier on two threads: what each of the step's
 //     parallel loops costs before any work is done (a step on two threads has about five);
-//   - the time of one fixed piece of work (square roots and sums over an array the size of a
-//     second-level cache) on each of the two cores alone: the cores of a virtual machine, or a
-//     core whose sibling hyperthread is busy, need not be equally fast, and two threads that
+//   - the time of one fixed piece of work on each of the two cores alone, shaped like a step's:
+//     reads of a few megabytes (the state of some 10^4 spheres), each paired with a read close
+//     by, as a sphere's with its neighbours'. The cores of a virtual machine need not be equally
+//     fast: a core whose last-level cache another tenant shares got through it 30-50% slower
+//     than the other for stretches of an evening (docs/performance.md), and two threads that
 //     share the spheres equally wait for the slower one (two threads then gain at most
 //     1 + slower / faster).
 // A step of N spheres takes some 35 N ns on one core, so the regions alone cost about
@@ -23,6 +25,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <thread>
 #include <vector>
 
@@ -72,22 +75,35 @@ double round_trip_ns(int a, int b, int trips) {
   return pinned ? ns : -1.0;
 }
 
-// Microseconds of a fixed piece of floating-point and cache-bound work in a thread pinned to
-// `cpu`, or -1 if it could not be pinned.
+// Microseconds of a fixed piece of floating-point and memory-bound work in a thread pinned to
+// `cpu`, or -1 if it could not be pinned: eight passes over 8 MiB of numbers, each number
+// multiplied with the square root of another within 2048 places of it (a fixed pseudo-random
+// pick), eight sums at a time.
 double work_us(int cpu) {
   double us = -1.0;
   std::thread worker([&] {
     if (!pin_to(cpu)) return;
-    std::vector<double> numbers(32768);  // 256 KiB
-    for (std::size_t i = 0; i < numbers.size(); ++i) numbers[i] = 1.0 + 1e-3 * double(i % 97);
-    double sum = 0.0;
+    constexpr std::size_t n = std::size_t{1} << 20, window = 2048, lanes = 8;
+    std::vector<double> numbers(n);
+    std::vector<std::uint32_t> partner(n);
+    std::uint32_t random = 1;
+    for (std::size_t i = 0; i < n; ++i) {
+      numbers[i] = 1.0 + 1e-3 * double(i % 97);
+      random = random * 1664525u + 1013904223u;  // a linear congruential sequence
+      partner[i] = static_cast<std::uint32_t>((i + (random >> 16) % window) % n);
+    }
+    double sum[lanes] = {};
     const auto start = Clock::now();
-    for (int pass = 0; pass < 100; ++pass) {
-      for (const double x : numbers) sum += std::sqrt(x) * x;
+    for (int pass = 0; pass < 8; ++pass) {
+      for (std::size_t i = 0; i < n; i += lanes) {
+        for (std::size_t l = 0; l < lanes; ++l) {
+          sum[l] += std::sqrt(numbers[partner[i + l]]) * numbers[i + l];
+        }
+      }
     }
     us = ns_since(start, 1000);
     // Used, so that the work is not optimised away.
-    if (!(sum > 0.0)) us = -1.0;
+    if (!(sum[0] + sum[lanes - 1] > 0.0)) us = -1.0;
   });
   worker.join();
   return us;
