@@ -21,6 +21,7 @@ build=1
 lmp_cmd="lmp"
 mpirun_cmd="mpirun --allow-run-as-root"
 ranks=2
+cpu=""
 
 usage() {
   cat <<EOF
@@ -42,6 +43,10 @@ Usage: bench/run_benchmark.sh [options]
       --lmp CMD             LAMMPS executable (default: $lmp_cmd)
       --mpirun CMD          MPI launcher (default: "$mpirun_cmd")
       --ranks P             MPI ranks of the parallel LAMMPS run (default: $ranks)
+      --cpu C               run flowarrest and LAMMPS serial on core C (taskset), so that both
+                            are timed on the same core (a virtual machine's cores need not be
+                            equally fast: bench/thread_costs.cpp); default: wherever the system
+                            puts them
   -h, --help                this help
 EOF
 }
@@ -64,6 +69,7 @@ while [[ $# -gt 0 ]]; do
     --lmp) lmp_cmd=$2; shift 2 ;;
     --mpirun) mpirun_cmd=$2; shift 2 ;;
     --ranks) ranks=$2; shift 2 ;;
+    --cpu) cpu=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) usage >&2; die "unknown option '$1'" ;;
   esac
@@ -88,6 +94,12 @@ if ! is_uint "$min_steps" || (( min_steps == 0 )); then die "--min-steps must be
 if ! is_uint "$repeats" || (( repeats == 0 )); then die "--repeats must be a positive integer"; fi
 if ! is_uint "$ranks" || (( ranks == 0 )); then die "--ranks must be a positive integer"; fi
 [[ $data_dir != *[[:space:]]* ]] || die "--data-dir must not contain spaces (LAMMPS reads the path)"
+pin=()
+if [[ -n $cpu ]]; then
+  is_uint "$cpu" || die "--cpu takes a core number (got '$cpu')"
+  taskset -c "$cpu" true 2>/dev/null || die "--cpu $cpu: cannot run on that core (taskset)"
+  pin=(taskset -c "$cpu")
+fi
 
 read -r -a lmp_argv <<<"$lmp_cmd"
 read -r -a mpirun_argv <<<"$mpirun_cmd"
@@ -146,7 +158,7 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
 # Runs LAMMPS on one data file; prints "ns_per_particle_step neighbor_builds ke_per_atom".
 run_lammps() {
   local procs=$1 data=$2 n=$3 s=$4 logfile=$5
-  local -a cmd=("${lmp_argv[@]}")
+  local -a cmd=("${pin[@]}" "${lmp_argv[@]}")
   if (( procs > 1 )); then cmd=("${mpirun_argv[@]}" -np "$procs" "${lmp_argv[@]}"); fi
   rm -f "$logfile"
   if ! "${cmd[@]}" -in "$lmp_input" -var data "$data" -var steps "$s" -log "$logfile" \
@@ -185,6 +197,7 @@ machine=(
   "load average at start: $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo unknown)"
   "flowarrest: commit $commit, ${compiler_version:-unknown compiler}, Release"
   "LAMMPS: ${lmp_version:-unknown version} ($lmp_cmd); MPI: ${mpi_version:-unknown} ($ranks ranks)"
+  "serial runs on: ${cpu:+core $cpu}${cpu:-any core}"
 )
 for line in "${machine[@]}"; do echo "# $line"; done
 load=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo 0)
@@ -210,7 +223,7 @@ for n in "${size_list[@]}"; do
   fa=(); l1=(); lp=()
   for (( r = 1; r <= repeats; r++ )); do
     log "N=$n steps=$s repeat $r/$repeats: flowarrest"
-    line=$("$fa_bench" "$data" --steps "$s" --mu-s 1 --dt 0.02 --skin 0.3)
+    line=$("${pin[@]}" "$fa_bench" "$data" --steps "$s" --mu-s 1 --dt 0.02 --skin 0.3)
     echo "$line" >"$logs/flowarrest_N${n}_r${r}.txt"
     [[ $(field "$line" n) == "$n" && $(field "$line" steps) == "$s" ]] || die "unexpected flowarrest_bench output: $line"
     fa+=("$(field "$line" ns_per_particle_step)")

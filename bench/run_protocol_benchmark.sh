@@ -8,11 +8,15 @@
 # serial, alternately, R times; the medians of the step loops' times (LAMMPS: "Loop time") are
 # compared. Last lines: "speedup_vs_lammps_serial_protocol N=...: Y" (dense phase, one thread)
 # and "speedup_vs_lammps_serial_protocol_dilute N=...: Y". See docs/performance.md.
-# Usage: bench/run_protocol_benchmark.sh [-n N] [-s STEPS] [-r REPEATS] [-t "1 2"] [--no-build]
+# --cpu C runs the one-thread flowarrest runs and LAMMPS serial on core C (taskset), so that both
+# programs are timed on the same core: a virtual machine's cores need not be equally fast
+# (bench/thread_costs.cpp measures them).
+# Usage: bench/run_protocol_benchmark.sh [-n N] [-s STEPS] [-r REPEATS] [-t "1 2"] [--cpu C]
+#                                        [--no-build]
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-n=10000 steps=5000 repeats=5 thread_list="1 2" build=1
+n=10000 steps=5000 repeats=5 thread_list="1 2" build=1 cpu=
 build_dir=${BUILD_DIR:-$repo/build}
 data_dir=${DATA_DIR:-$repo/bench/data}
 die() { echo "run_protocol_benchmark.sh: error: $*" >&2; exit 1; }
@@ -23,14 +27,21 @@ while [[ $# -gt 0 ]]; do
     -s) steps=$2; shift 2 ;;
     -r) repeats=$2; shift 2 ;;
     -t) thread_list=$2; shift 2 ;;
+    --cpu) cpu=$2; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
 [[ $n =~ ^[0-9]+$ && $steps =~ ^[0-9]+$ && $repeats =~ ^[0-9]+$ ]] ||
   die "-n, -s and -r take whole numbers (got '$n', '$steps', '$repeats')"
 command -v lmp >/dev/null || die "LAMMPS (lmp, Debian package lammps) not found"
+pin=()
+if [[ -n $cpu ]]; then
+  [[ $cpu =~ ^[0-9]+$ ]] || die "--cpu takes a core number (got '$cpu')"
+  taskset -c "$cpu" true 2>/dev/null || die "--cpu $cpu: cannot run on that core (taskset)"
+  pin=(taskset -c "$cpu")
+fi
 if ((build)); then
   cmake --build "$build_dir" -j2 --target flowarrest flowarrest_bench >/dev/null
 fi
@@ -89,12 +100,14 @@ for phase in dense dilute; do
   lmp_s=() measure_steps=()
   for ((r = 1; r <= repeats; ++r)); do
     for t in $thread_list; do
-      line=$("$fa_bench" "$data" --steps "$steps" --stress-control --pressure "$p_a" \
+      on=()
+      [[ $t == 1 ]] && on=("${pin[@]}")
+      line=$("${on[@]}" "$fa_bench" "$data" --steps "$steps" --stress-control --pressure "$p_a" \
         --tau-ratio "$tau_ratio" --drag 0.01 --threads "$t")
       fa_s[$t]+="$(field "$line" seconds) "
       if [[ $t == "${thread_list%% *}" ]]; then measure_steps+=("$(field "$line" measure_steps)"); fi
     done
-    (cd "$logs" && lmp -in in.protocol -var data "$data" -var steps "$steps" -var pxy "$pxy" \
+    (cd "$logs" && "${pin[@]}" lmp -in in.protocol -var data "$data" -var steps "$steps" -var pxy "$pxy" \
       -log "$logs/lmp.log" -screen none) || die "LAMMPS failed: see $logs/lmp.log"
     loop=$(sed -n 's/^Loop time of \([0-9.eE+-]*\) on .*/\1/p' "$logs/lmp.log" | tail -n 1)
     [[ -n $loop ]] || die "no 'Loop time' in the LAMMPS log"
