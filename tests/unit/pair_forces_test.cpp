@@ -221,6 +221,33 @@ TEST(PairForces, CandidatesGiveTheForcesOfAllListedPairsBitwise) {
   EXPECT_GT(jumped_out, 20u) << "touching pairs must leave the candidates for the erasure to count";
 }
 
+// A force evaluation leaves nothing behind for the next: the vectorised scatter's packed sums are
+// cleared as they are taken (PackedSpheres::take_sums()), so two evaluations of one state, with
+// another system's in between, give the same forces bit for bit.
+TEST(PairForces, AnEvaluationDoesNotDependOnTheOneBefore) {
+  test::Random random(17);
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(9.0, 10.0, 11.0), 3.5, -2.0, 4.0);
+  Particles p = random_packing(box, 1300, random);
+  Particles other = random_packing(box, 1200, random);
+  NeighborList neighbors(0.3), other_neighbors(0.3);
+  neighbors.build(box, p);
+  other_neighbors.build(box, other);
+  HookeHistory model;
+  ContactHistory history, other_history;
+  history.slots().assign(neighbors.pairs().pairs(), Vec3::Zero());
+  other_history.slots().assign(other_neighbors.pairs().pairs(), Vec3::Zero());
+  const ContactSums first =
+      compute_pair_forces(model, box, p, neighbors.pairs(), history, false, 0.02);
+  ASSERT_GT(first.contacts, p.size() / 2);
+  const std::vector<Vec3> force = p.force, torque = p.torque;
+  compute_pair_forces(model, box, other, other_neighbors.pairs(), other_history, false, 0.02);
+  const ContactSums again =
+      compute_pair_forces(model, box, p, neighbors.pairs(), history, false, 0.02);
+  EXPECT_EQ(force, p.force);
+  EXPECT_EQ(torque, p.torque);
+  EXPECT_EQ(first.virial, again.virial);
+}
+
 #if defined(FLOWARREST_AVX512_LANES) || defined(FLOWARREST_AVX2_LANES)
 // A vectorised selection and gather, and scatter if not null, against the scalar stages, lane by
 // lane and bit for bit, over chunks of 0 to 40 candidates (every length modulo the vector width:
