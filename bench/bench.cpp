@@ -61,7 +61,8 @@ double seconds_per_measurement(const flowarrest::Simulation& sim, int count) {
     for (int m = 0; m < count; ++m) {
       build_contact_network(network, HookeHistory{sim.spec().contact}, s.box, s.particles,
                             sim.neighbors().pairs(), sim.history());
-      checksum += measure(network, s.box, s.particles).stress.ratio;
+      // The pressure, not the stress ratio: a gas without contacts has none (0 / 0).
+      checksum += measure(network, s.box, s.particles).stress.pressure;
     }
     const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
     best = std::min(best, elapsed.count() / count);

@@ -197,7 +197,7 @@ machine=(
   "load average at start: $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo unknown)"
   "flowarrest: commit $commit, ${compiler_version:-unknown compiler}, Release"
   "LAMMPS: ${lmp_version:-unknown version} ($lmp_cmd); MPI: ${mpi_version:-unknown} ($ranks ranks)"
-  "serial runs on: ${cpu:+core $cpu}${cpu:-any core}"
+  "serial runs on: $([[ -n $cpu ]] && echo "core $cpu" || echo "any core")"
 )
 for line in "${machine[@]}"; do echo "# $line"; done
 load=$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo 0)
