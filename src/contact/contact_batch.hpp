@@ -20,7 +20,9 @@ struct ContactBatch {
   // The pair's particles, and its candidate's index: where its spring is in the candidates'
   // springs (contact/contact_history.hpp).
   alignas(64) std::uint32_t i[stride], j[stride], spring[stride];
-  alignas(64) double rx[stride], ry[stride], rz[stride], r_sq[stride];
+  // r_ij (for the virial), its length and the unit normal (contact_normal()).
+  alignas(64) double rx[stride], ry[stride], rz[stride], r[stride];
+  alignas(64) double nx[stride], ny[stride], nz[stride];
   alignas(64) double m_eff[stride];
   // Filled by the gather stage.
   alignas(64) double radius_i[stride], radius_j[stride];

@@ -57,9 +57,23 @@ inline Vec3 spin_sum(double radius_i, const Vec3& omega_i, double radius_j, cons
 #endif
 }
 
+// The distance r = |r_ij| and the unit normal n = r_ij / r of a pair whose |r_ij|^2 is r_sq: a
+// square root, one division and three products, made so by every stage that computes them. The
+// force loop's selection computes them for its candidates, lane by lane (contact/
+// select_touching.hpp): there the square root and the division cost less than in the model's
+// loop, which is bound by its arithmetic (docs/performance.md).
+struct ContactNormal {
+  double r;
+  Vec3 n;
+};
+inline ContactNormal contact_normal(const Vec3& r_ij, double r_sq) {
+  const double r = std::sqrt(r_sq);
+  const double r_inv = 1.0 / r;
+  return {r, r_ij * r_inv};
+}
+
 struct ContactGeometry {
   Vec3 r_ij;  // r_i - r_j, nearest image
-  double r_sq;
   double radius_i, radius_j;
   double m_eff;
   Vec3 v_ij;  // v_i - v_j
@@ -67,6 +81,8 @@ struct ContactGeometry {
   // contact. (Summed where the inputs are gathered: the force loop then moves three numbers per
   // contact instead of six.)
   Vec3 spin_sum;
+  double r;  // |r_ij|
+  Vec3 n;    // r_ij / r (contact_normal())
 };
 
 // The geometry of the listed pair (i, j) at separation r_ij (r_i - r_j at the listed image), from
@@ -74,13 +90,15 @@ struct ContactGeometry {
 // L r_ij when contacts see the affine flow, else zero).
 inline ContactGeometry contact_geometry(const Particles& p, std::size_t i, std::size_t j,
                                         const Vec3& r_ij, const Vec3& affine_flow = Vec3::Zero()) {
+  const ContactNormal normal = contact_normal(r_ij, squared_length(r_ij));
   return ContactGeometry{r_ij,
-                         squared_length(r_ij),
                          p.radius[i],
                          p.radius[j],
                          p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
                          p.velocity[i] - p.velocity[j] + affine_flow,
-                         spin_sum(p.radius[i], p.omega[i], p.radius[j], p.omega[j])};
+                         spin_sum(p.radius[i], p.omega[i], p.radius[j], p.omega[j]),
+                         normal.r,
+                         normal.n};
 }
 
 }  // namespace flowarrest

@@ -4,9 +4,9 @@
 // which the force loop (contact/pair_forces.hpp, a template: no virtual call per pair) and the
 // contact network (measure/contact_network.hpp) call for every touching pair. What a model may
 // rely on, and must keep to:
-// - inputs: the pair's geometry as ContactGeometry holds it (separation r_ij and its square,
-//   both radii, the reduced mass, the relative velocity v_i - v_j, the spins' sum
-//   R_i omega_i + R_j omega_j); the force loop gathers exactly these for every model;
+// - inputs: the pair's geometry as ContactGeometry holds it (separation r_ij, its length and
+//   the unit normal along it, both radii, the reduced mass, the relative velocity v_i - v_j, the
+//   spins' sum R_i omega_i + R_j omega_j); the force loop gathers exactly these for every model;
 // - contact test: the spheres overlap, r < R_i + R_j (contact/contact_geometry.hpp), for every
 //   model, so that the vectorised selection tests pairs without the model;
 // - history: what the model keeps per listed pair between steps, declared as M::History (below:

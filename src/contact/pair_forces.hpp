@@ -70,12 +70,13 @@ void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
   // The model over the lanes: no reductions here, so that the loop vectorises as it is.
   for (std::size_t k = 0; k < size; ++k) {
     const ContactGeometry g{Vec3(b.rx[k], b.ry[k], b.rz[k]),
-                            b.r_sq[k],
                             b.radius_i[k],
                             b.radius_j[k],
                             b.m_eff[k],
                             Vec3(b.vx[k], b.vy[k], b.vz[k]),
-                            Vec3(b.spin_x[k], b.spin_y[k], b.spin_z[k])};
+                            Vec3(b.spin_x[k], b.spin_y[k], b.spin_z[k]),
+                            b.r[k],
+                            Vec3(b.nx[k], b.ny[k], b.nz[k])};
     Vec3 spring(b.xix[k], b.xiy[k], b.xiz[k]);
     const ContactForce c = model.evaluate(g, spring, UpdateHistory, dt);
     b.xix[k] = spring.x(), b.xiy[k] = spring.y(), b.xiz[k] = spring.z();

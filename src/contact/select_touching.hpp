@@ -44,8 +44,10 @@ inline void select_touching_scalar(const Particles& p, const CandidatePairs& can
     const Vec3 r_ij = position[i] - position[j] - shifts[candidates.image[c]];
     const double r_sq = squared_length(r_ij);
     const bool touching = spheres_overlap(r_sq, radius[i], radius[j]);
+    const ContactNormal normal = contact_normal(r_ij, r_sq);
     b.i[k] = i, b.j[k] = j, b.spring[k] = s, b.m_eff[k] = candidates.reduced_mass[c];
-    b.rx[k] = r_ij.x(), b.ry[k] = r_ij.y(), b.rz[k] = r_ij.z(), b.r_sq[k] = r_sq;
+    b.rx[k] = r_ij.x(), b.ry[k] = r_ij.y(), b.rz[k] = r_ij.z(), b.r[k] = normal.r;
+    b.nx[k] = normal.n.x(), b.ny[k] = normal.n.y(), b.nz[k] = normal.n.z();
     b.apart[apart] = s;
     k += touching;
     apart += !touching;
@@ -100,7 +102,12 @@ inline void select_touching_avx512(const Particles& p, const CandidatePairs& can
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.apart + apart),
                         _mm256_maskz_compress_epi32(not_touching, index));
     keep(b.m_eff + k, _mm512_loadu_pd(candidates.reduced_mass.data() + c));
-    keep(b.rx + k, r.a), keep(b.ry + k, r.b), keep(b.rz + k, r.c), keep(b.r_sq + k, r_sq);
+    keep(b.rx + k, r.a), keep(b.ry + k, r.b), keep(b.rz + k, r.c);
+    // contact_normal(), lane by lane.
+    const __m512d distance = _mm512_sqrt_pd(r_sq);
+    const __m512d inverse = _mm512_div_pd(_mm512_set1_pd(1.0), distance);
+    keep(b.r + k, distance), keep(b.nx + k, _mm512_mul_pd(r.a, inverse));
+    keep(b.ny + k, _mm512_mul_pd(r.b, inverse)), keep(b.nz + k, _mm512_mul_pd(r.c, inverse));
     k += static_cast<std::size_t>(__builtin_popcount(touching));
     apart += static_cast<std::size_t>(__builtin_popcount(not_touching));
   }
@@ -158,7 +165,14 @@ inline void select_touching_avx2(const Particles& p, const CandidatePairs& candi
     store_kept(b.apart + apart, index, not_touching);
     store_kept(b.m_eff + k, _mm256_loadu_pd(candidates.reduced_mass.data() + c), touching);
     store_kept(b.rx + k, x, touching), store_kept(b.ry + k, y, touching);
-    store_kept(b.rz + k, z, touching), store_kept(b.r_sq + k, r_sq, touching);
+    store_kept(b.rz + k, z, touching);
+    // contact_normal(), lane by lane.
+    const __m256d distance = _mm256_sqrt_pd(r_sq);
+    const __m256d inverse = _mm256_div_pd(_mm256_set1_pd(1.0), distance);
+    store_kept(b.r + k, distance, touching);
+    store_kept(b.nx + k, _mm256_mul_pd(x, inverse), touching);
+    store_kept(b.ny + k, _mm256_mul_pd(y, inverse), touching);
+    store_kept(b.nz + k, _mm256_mul_pd(z, inverse), touching);
     k += static_cast<std::size_t>(__builtin_popcount(touching));
     apart += static_cast<std::size_t>(__builtin_popcount(not_touching));
   }

@@ -49,9 +49,8 @@ template <class Scale>
                                                           const ContactGeometry& g, Vec3& xi,
                                                           bool update_history, double dt,
                                                           Scale&& scale_of) {
-  const double r = std::sqrt(g.r_sq);
-  const double r_inv = 1.0 / r;
-  const Vec3 n = g.r_ij * r_inv;
+  const double r = g.r;
+  const Vec3 n = g.n;
   const double overlap = g.radius_i + g.radius_j - r;
   const auto [s, energy_normal] = scale_of(overlap, g.radius_i, g.radius_j);
 

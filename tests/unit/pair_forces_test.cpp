@@ -299,7 +299,10 @@ void expect_stages_equal_the_scalar_ones(std::uint64_t seed, Select select, Gath
                           {scalar->rx, vectorised->rx},
                           {scalar->ry, vectorised->ry},
                           {scalar->rz, vectorised->rz},
-                          {scalar->r_sq, vectorised->r_sq}}) {
+                          {scalar->r, vectorised->r},
+                          {scalar->nx, vectorised->nx},
+                          {scalar->ny, vectorised->ny},
+                          {scalar->nz, vectorised->nz}}) {
         ASSERT_EQ(a[k], b[k]) << "lane " << k;
       }
     }
