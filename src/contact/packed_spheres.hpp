@@ -76,7 +76,11 @@ struct PackedSpheres {
   // evaluation while their cache lines are at hand (a pass of their own, after the loop had
   // moved them out of the first-level cache, cost some 2% of a step at N = 10^4).
   void take_sums(Particles& p) {
-    for (std::size_t i = 0; i < p.size(); ++i) {
+    take_sums(p, 0, p.size());
+  }
+  // The same for the spheres [begin, end).
+  void take_sums(Particles& p, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
       p.force[i] = Vec3(force[i].v[0], force[i].v[1], force[i].v[2]);
       p.torque[i] = Vec3(torque[i].v[0], torque[i].v[1], torque[i].v[2]);
       force[i] = Quad{}, torque[i] = Quad{};

@@ -151,6 +151,28 @@ struct ScatterToSpheres {
   void results(const ContactBatch& b) const { scatter_results(b, p, packed, springs); }
 };
 
+// Hands out, in order, the chunks of spheres (core/chunks.hpp) whose forces and torques are final.
+// A row of the list holds partners j >= i only (neighbor/pair_list.hpp) and the candidates are in
+// row order, so once the loop has passed the candidates of the rows before row i, the spheres
+// before i get nothing more. Each such chunk's sums are taken from the packed ones (when in use)
+// and the chunk given to `work` (if any) while its numbers are still in the caches.
+struct FinishedChunks {
+  PackedSpheres& packed;
+  Particles& p;
+  const ChunkWork* work;
+  std::size_t next = 0;
+  // The spheres [0, final_spheres) are final.
+  void up_to(std::size_t final_spheres) {
+    for (;; ++next) {
+      const std::size_t begin = next * chunk_size;
+      const std::size_t end = std::min(p.size(), begin + chunk_size);
+      if (begin >= p.size() || end > final_spheres) return;
+      if (packed.sums) packed.take_sums(p, begin, end);
+      if (work) (*work)(next, begin, end);
+    }
+  }
+};
+
 // Several threads: thread t's results added or kept (contact/threaded_forces.hpp).
 struct AddOrKeep {
   ThreadedForces& threaded;
@@ -174,6 +196,9 @@ inline bool force_loop_is_split(std::size_t listed_pairs) {
 // that does not touch is erased (LAMMPS semantics). A non-null affine_gradient (the cell's L)
 // adds the affine flow L r_ij to each contact's relative velocity. A non-null `threaded` with
 // more than one thread spreads the blocks over its threads; the results are the same bit for bit.
+// A non-null `after_forces` is called for each chunk of spheres (core/chunks.hpp) as soon as its
+// forces and torques are final, on the thread that integrates it (the integrator's second half
+// kick, so that it finds the chunk's numbers in the caches); each chunk once, a thread's in order.
 //
 // The blocks and the batches within them are fixed by the slots and the touching pairs alone
 // (the candidates are a subsequence of the slots): the sums of a batch are grouped by lanes, so
@@ -183,7 +208,8 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
                                 const PairList& list, const CandidatePairs& candidates,
                                 ContactHistory& history, bool update_history, double dt,
                                 const Mat3* affine_gradient = nullptr,
-                                ThreadedForces* threaded = nullptr) {
+                                ThreadedForces* threaded = nullptr,
+                                const ChunkWork* after_forces = nullptr) {
   const auto shifts = image_shifts(box);
   if (history.pairs() != list.pairs() ||
       (!candidates.empty() && candidates.slot.back() >= list.pairs())) {
@@ -221,12 +247,15 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
     packed.pack(p, shifts);
     detail::clear_force_sums(packed, p);
     const detail::ScatterToSpheres keep{p, packed, springs};
+    detail::FinishedChunks finished{packed, p, after_forces};
     for (std::size_t b = 0; b < blocks; ++b) {
       block_sums[b] = detail::block_forces(model, p, candidates, shifts, packed, bounds[b],
                                            bounds[b + 1], springs, update_history, dt,
                                            affine_gradient, block_contacts[b], keep);
+      // The owner of the next candidate: the first row not yet passed.
+      if (bounds[b + 1] < candidates.size()) finished.up_to(candidates.owner[bounds[b + 1]]);
     }
-    detail::finish_force_sums(packed, p);
+    finished.up_to(p.size());
   } else {
     packed.prepare(p.size(), shifts, /*use_sums=*/false);
     const std::size_t chunks = chunk_count(p.size());
@@ -256,6 +285,13 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
       }
 #pragma omp barrier
       threaded->add_kept(t, p);
+      if (after_forces) {
+        for (std::size_t c = first_chunk(chunks, team, t); c < first_chunk(chunks, team, t + 1);
+             ++c) {
+          const std::size_t begin = c * chunk_size;
+          (*after_forces)(c, begin, std::min(p.size(), begin + chunk_size));
+        }
+      }
     }
   }
   detail::BatchSums total;

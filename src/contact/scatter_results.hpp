@@ -91,11 +91,6 @@ inline void clear_force_sums(const PackedSpheres& packed, Particles& p) {
   }
 }
 
-// After the last batch: the particles' force and torque are the sums.
-inline void finish_force_sums(PackedSpheres& packed, Particles& p) {
-  if (packed.sums) packed.take_sums(p);
-}
-
 inline void scatter_results(const ContactBatch& b, Particles& p,
                             [[maybe_unused]] PackedSpheres& packed, std::vector<Vec3>& springs) {
 #ifdef FLOWARREST_AVX512_LANES

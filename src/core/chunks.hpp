@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 
 namespace flowarrest {
 
@@ -38,6 +39,11 @@ template <class Body>
 inline std::size_t first_chunk(std::size_t chunks, int team, int t) {
   return chunks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
 }
+
+// What a loop over the spheres does to one chunk, (chunk, begin, end), for a caller that hands out
+// the chunks itself: the force loop gives each chunk to the integrator's second half-kick as soon
+// as the chunk's forces are final (contact/pair_forces.hpp).
+using ChunkWork = std::function<void(std::size_t chunk, std::size_t begin, std::size_t end)>;
 
 // Calls body(chunk, begin, end) for every chunk of [0, n), spread over `threads` threads.
 template <class Body>

@@ -328,6 +328,19 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, const VelocityS
   return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};
 }
 
+// The second half kick and velocity scaling of the spheres [begin, end) (a function of its own, as
+// kick_and_drift()).
+void second_kick(const IntegrationArrays& a, const VelocityScaling& scale, double half,
+                 std::size_t begin, std::size_t end) {
+#pragma GCC ivdep
+  for (std::size_t i = begin; i < end; ++i) {
+    Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
+    scale(v);
+    a.velocity[i] = v;
+    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+  }
+}
+
 }  // namespace
 
 void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& virial,
@@ -369,25 +382,25 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
 }
 
 void StressControlledIntegrator::second_half(const Box& box, Particles& p, const Mat3& virial) {
-  const VelocityScaling scale(state_.cell_velocity, state_.mtk_rate, dt_);
-  const double half = 0.5 * dt_;
-  const IntegrationArrays a(p);
+  for_each_chunk(p.size(), threads_, second_half_kicks(p));
+  finish_second_half(box, virial);
+}
+
+ChunkWork StressControlledIntegrator::second_half_kicks(Particles& p) {
   // As LAMMPS' final_integrate: kick, scaling, then the kinetic tensor of the scaled velocities,
-  // each chunk's sums right after its kick (kinetic_of()'s sums, in one parallel loop instead of
-  // two: on two threads each loop's start and end cost some 3 us, docs/performance.md).
-  const double rotation = spec_.rotational_kinetic_stress ? 1.0 : 0.0;
-  std::vector<std::array<double, 6>>& partial = chunk_sums_for(p.size());
-  for_each_chunk(a.size, threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
-#pragma GCC ivdep
-    for (std::size_t i = begin; i < end; ++i) {
-      Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
-      scale(v);
-      a.velocity[i] = v;
-      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
-    }
-    partial[c] = kinetic_sums(p, rotation, begin, end);
-  });
-  state_.kinetic_tensor = kinetic_tensor_of(partial);
+  // each chunk's sums right after its kick (kinetic_of()'s sums, in the same pass over the chunk:
+  // on two threads each parallel loop's start and end cost some 3 us, docs/performance.md).
+  kick_sums_.assign(std::max<std::size_t>(1, chunk_count(p.size())), {});
+  return [scale = VelocityScaling(state_.cell_velocity, state_.mtk_rate, dt_), half = 0.5 * dt_,
+          rotation = spec_.rotational_kinetic_stress ? 1.0 : 0.0, a = IntegrationArrays(p), &p,
+          sums = kick_sums_.data()](std::size_t c, std::size_t begin, std::size_t end) {
+    second_kick(a, scale, half, begin, end);
+    sums[c] = kinetic_sums(p, rotation, begin, end);
+  };
+}
+
+void StressControlledIntegrator::finish_second_half(const Box& box, const Mat3& virial) {
+  state_.kinetic_tensor = kinetic_tensor_of(kick_sums_);
   kick_cell(box, virial, state_.kinetic_tensor);
 }
 

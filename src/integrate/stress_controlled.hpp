@@ -21,9 +21,12 @@
 // which tilts the cell towards +xy, is the applied P_a,xy = -tau: use paper_stress(p_a, tau_a).
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <vector>
 
 #include "box/box.hpp"
+#include "core/chunks.hpp"
 #include "core/types.hpp"
 #include "neighbor/displacement_probe.hpp"
 #include "particles/particles.hpp"
@@ -96,6 +99,12 @@ class StressControlledIntegrator {
                   const DisplacementProbe* probe = nullptr);
   // After the new forces (LAMMPS final_integrate): kick, velocity scaling, cell kick.
   void second_half(const Box& box, Particles& p, const Mat3& virial);
+  // The same in two parts, for a caller that hands out the chunks of spheres (core/chunks.hpp):
+  // the kick and velocity scaling of a chunk's spheres, with the chunk's kinetic sums (the work
+  // refers to p's arrays and to this integrator); then, after every chunk's work, the kinetic
+  // tensor and the cell kick.
+  ChunkWork second_half_kicks(Particles& p);
+  void finish_second_half(const Box& box, const Mat3& virial);
   // The cell was flipped (H -> H basis): the reference cell follows, which keeps H Sigma H^T and
   // the strain energy unchanged (LAMMPS keeps its old reference until the next reset; with
   // nreset 1 that changes the deviatoric force of the half-step after a flip).
@@ -177,6 +186,7 @@ class StressControlledIntegrator {
   double drag_factor_shear_;
   double target_pressure_ = 0.0;
   Snapshot state_;  // everything that evolves, kept in the one record checkpoints store
+  std::vector<std::array<double, 6>> kick_sums_;  // the second half's kinetic sums, per chunk
 };
 
 }  // namespace flowarrest

@@ -45,6 +45,15 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, double dt,
   return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};
 }
 
+// The second half kick of the spheres [begin, end) (a function of its own, as kick_and_drift()).
+void second_kick(const IntegrationArrays& a, double half, std::size_t begin, std::size_t end) {
+#pragma GCC ivdep
+  for (std::size_t i = begin; i < end; ++i) {
+    a.velocity[i] += (half / a.mass[i]) * a.force[i];
+    a.omega[i] += (half / a.inertia[i]) * a.torque[i];
+  }
+}
+
 }  // namespace
 
 void VelocityVerlet::first_half(const Box& box, Particles& p,
@@ -65,15 +74,12 @@ void VelocityVerlet::first_half(const Box& box, Particles& p,
 }
 
 void VelocityVerlet::second_half(Particles& p) const {
-  const double half = 0.5 * dt_;
-  const IntegrationArrays a(p);
-  for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
-#pragma GCC ivdep
-    for (std::size_t i = begin; i < end; ++i) {
-      a.velocity[i] += (half / a.mass[i]) * a.force[i];
-      a.omega[i] += (half / a.inertia[i]) * a.torque[i];
-    }
-  });
+  for_each_chunk(p.size(), threads_, second_half_kicks(p));
+}
+
+ChunkWork VelocityVerlet::second_half_kicks(Particles& p) const {
+  return [half = 0.5 * dt_, a = IntegrationArrays(p)](
+             std::size_t, std::size_t begin, std::size_t end) { second_kick(a, half, begin, end); };
 }
 
 }  // namespace flowarrest

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "box/box.hpp"
+#include "core/chunks.hpp"
 #include "neighbor/displacement_probe.hpp"
 #include "particles/particles.hpp"
 
@@ -20,6 +21,9 @@ class VelocityVerlet {
   // gets the spheres' displacements from its references, measured in the drift.
   void first_half(const Box& box, Particles& p, const DisplacementProbe* probe = nullptr) const;
   void second_half(Particles& p) const;  // kick by dt/2 with the new forces
+  // The same kick, chunk by chunk (core/chunks.hpp), for a caller that hands out the chunks; the
+  // work refers to p's arrays, valid while they are not resized.
+  ChunkWork second_half_kicks(Particles& p) const;
 
  private:
   double dt_;

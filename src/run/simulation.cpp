@@ -33,8 +33,13 @@ void Simulation::step() {
   if (!ready_) setup();
   timers_.time(Phase::integrate, [&] { first_half(); });
   timers_.time(Phase::neighbor, [&] { update_neighbors(); });
-  timers_.time(Phase::force, [&] { compute_forces(/*update_history=*/true); });
-  timers_.time(Phase::integrate, [&] { second_half(); });
+  // The second half-kick of each chunk of spheres runs in the force loop, as soon as the chunk's
+  // forces are final (contact/pair_forces.hpp), and is timed with it.
+  timers_.time(Phase::force, [&] {
+    const ChunkWork kicks = second_half_kicks();
+    compute_forces(/*update_history=*/true, &kicks);
+  });
+  timers_.time(Phase::integrate, [&] { finish_second_half(); });
   ++state_.step;
 }
 
@@ -51,12 +56,13 @@ void Simulation::first_half() {
   }
 }
 
-void Simulation::second_half() {
-  if (cell_integrator_) {
-    cell_integrator_->second_half(state_.box, state_.particles, sums_.virial);
-  } else {
-    integrator_.second_half(state_.particles);
-  }
+ChunkWork Simulation::second_half_kicks() {
+  return cell_integrator_ ? cell_integrator_->second_half_kicks(state_.particles)
+                          : integrator_.second_half_kicks(state_.particles);
+}
+
+void Simulation::finish_second_half() {
+  if (cell_integrator_) cell_integrator_->finish_second_half(state_.box, sums_.virial);
 }
 
 double Simulation::conserved_quantity() const {
@@ -172,11 +178,11 @@ void Simulation::follow_the_force_loop_threads() {
   if (cell_integrator_) cell_integrator_->set_threads(threads);
 }
 
-void Simulation::compute_forces(bool update_history) {
+void Simulation::compute_forces(bool update_history, const ChunkWork* after_forces) {
   sums_ = with_contact_model(spec_.contact_law, spec_.contact, [&](const auto& model) {
     return compute_pair_forces(model, state_.box, state_.particles, neighbors_.pairs(),
                                neighbors_.candidates(), history_, update_history, spec_.dt,
-                               contact_velocity_gradient(), &threaded_forces_);
+                               contact_velocity_gradient(), &threaded_forces_, after_forces);
   });
 }
 

@@ -111,11 +111,16 @@ class Simulation {
 
  private:
   void first_half();
-  void second_half();
+  // The second half of the step in two parts: the kicks of the spheres, chunk by chunk, which
+  // the force loop runs (valid until the particles' arrays are resized or reordered); then the
+  // cell's kick.
+  ChunkWork second_half_kicks();
+  void finish_second_half();
   void update_neighbors();
   void flip_cell();
   void rebuild_neighbors();
-  void compute_forces(bool update_history);
+  // `after_forces`: as compute_pair_forces()'s.
+  void compute_forces(bool update_history, const ChunkWork* after_forces = nullptr);
   // The threads of the loops over the spheres follow the force loop's: while the list is one
   // block (a dilute gas; N ~ 1000), the force loop runs on one thread and so does everything
   // else, since the passes over the spheres then cost more on two threads than on one (each

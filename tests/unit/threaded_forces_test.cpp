@@ -4,7 +4,10 @@
 #include "contact/threaded_forces.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <vector>
 
@@ -84,6 +87,64 @@ TEST(ThreadedForces, AnyThreadCountGivesTheOneThreadForcesBitwise) {
     }
   }
   EXPECT_GT(choices, 3u);
+}
+
+// The force loop hands each chunk of spheres to `after_forces` once, when the chunk's forces and
+// torques are final (the step's second half-kick runs there, on the chunk's thread), on one
+// thread and on several, a thread's chunks in order; the forces are those of a loop without it.
+TEST(ThreadedForces, EachChunkIsHandedOnOnceWithItsFinalForces) {
+  test::Random random(43);
+  State start = random_packing(4000, random);
+  NeighborList neighbors(0.3, 0.05);
+  neighbors.build(start.box, start.particles);
+  const PairList& list = neighbors.pairs();
+  ASSERT_GT(list.pairs(), 2 * detail::one_block_slots) << "the test needs several blocks";
+  const std::size_t chunks = chunk_count(start.particles.size());
+  ASSERT_GT(chunks, 2u) << "the test needs several chunks";
+  HookeHistory model;
+  model.mu_s = 0.5;
+  State reference = start;
+  {
+    ContactHistory history;
+    history.slots().assign(list.pairs(), Vec3::Zero());
+    compute_pair_forces(model, reference.box, reference.particles, list, neighbors.candidates(),
+                        history, true, 0.02);
+  }
+  for (int threads : {1, 2, 3}) {
+    State s = start;
+    ContactHistory history;
+    history.slots().assign(list.pairs(), Vec3::Zero());
+    ThreadedForces threaded(threads);
+    std::vector<std::vector<Vec3>> force_then(chunks), torque_then(chunks);
+    std::vector<std::atomic<int>> calls(chunks);
+    std::vector<std::vector<std::size_t>> order(threads);
+    const ChunkWork record = [&](std::size_t c, std::size_t begin, std::size_t end) {
+      ++calls[c];
+      force_then[c].assign(s.particles.force.begin() + begin, s.particles.force.begin() + end);
+      torque_then[c].assign(s.particles.torque.begin() + begin, s.particles.torque.begin() + end);
+      order[omp_get_thread_num()].push_back(c);
+    };
+    compute_pair_forces(model, s.box, s.particles, list, neighbors.candidates(), history, true,
+                        0.02, nullptr, &threaded, &record);
+    for (std::size_t c = 0; c < chunks; ++c) {
+      ASSERT_EQ(calls[c], 1) << "chunk " << c << ", " << threads << " threads";
+      const std::size_t begin = c * chunk_size;
+      const std::size_t end = std::min(s.particles.size(), begin + chunk_size);
+      const Particles& final = reference.particles;
+      EXPECT_EQ(force_then[c],
+                std::vector<Vec3>(final.force.begin() + begin, final.force.begin() + end))
+          << "chunk " << c << ", " << threads << " threads";
+      EXPECT_EQ(torque_then[c],
+                std::vector<Vec3>(final.torque.begin() + begin, final.torque.begin() + end))
+          << "chunk " << c << ", " << threads << " threads";
+    }
+    EXPECT_EQ(s.particles.force, reference.particles.force) << threads << " threads";
+    for (const std::vector<std::size_t>& o : order) {
+      EXPECT_TRUE(std::is_sorted(o.begin(), o.end())) << threads << " threads";
+    }
+    EXPECT_TRUE(std::any_of(reference.particles.force.begin(), reference.particles.force.end(),
+                            [](const Vec3& f) { return f.norm() > 0; }));
+  }
 }
 
 // A stress-controlled run from an over-compressed packing (the cell expands: neighbour rebuilds,
