@@ -38,13 +38,21 @@ State random_packing(std::size_t n, test::Random& random) {
   return s;
 }
 
+// A random packing of 4000 spheres and its list in `neighbors`: several blocks of the force loop
+// and several chunks of spheres.
+State listed_packing(test::Random& random, NeighborList& neighbors) {
+  State s = random_packing(4000, random);
+  neighbors.build(s.box, s.particles);
+  EXPECT_GT(neighbors.pairs().pairs(), 2 * detail::one_block_slots) << "several blocks";
+  EXPECT_GT(chunk_count(s.particles.size()), 2u) << "several chunks";
+  return s;
+}
+
 TEST(ThreadedForces, AnyThreadCountGivesTheOneThreadForcesBitwise) {
   test::Random random(31);
-  State one = random_packing(4000, random);
   NeighborList neighbors(0.3, 0.05);
-  neighbors.build(one.box, one.particles);
+  State one = listed_packing(random, neighbors);
   const PairList& list = neighbors.pairs();
-  ASSERT_GT(list.pairs(), 2 * detail::one_block_slots) << "the test needs several blocks";
   HookeHistory model;
   model.mu_s = 0.5;
   std::vector<State> copies{one, one, one};
@@ -94,13 +102,10 @@ TEST(ThreadedForces, AnyThreadCountGivesTheOneThreadForcesBitwise) {
 // thread and on several, a thread's chunks in order; the forces are those of a loop without it.
 TEST(ThreadedForces, EachChunkIsHandedOnOnceWithItsFinalForces) {
   test::Random random(43);
-  State start = random_packing(4000, random);
   NeighborList neighbors(0.3, 0.05);
-  neighbors.build(start.box, start.particles);
+  const State start = listed_packing(random, neighbors);
   const PairList& list = neighbors.pairs();
-  ASSERT_GT(list.pairs(), 2 * detail::one_block_slots) << "the test needs several blocks";
   const std::size_t chunks = chunk_count(start.particles.size());
-  ASSERT_GT(chunks, 2u) << "the test needs several chunks";
   HookeHistory model;
   model.mu_s = 0.5;
   State reference = start;
