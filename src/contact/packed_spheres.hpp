@@ -75,10 +75,7 @@ struct PackedSpheres {
   // Sets the particles' force and torque to the sums, and clears the sums for the next force
   // evaluation while their cache lines are at hand (a pass of their own, after the loop had
   // moved them out of the first-level cache, cost some 2% of a step at N = 10^4).
-  void take_sums(Particles& p) {
-    take_sums(p, 0, p.size());
-  }
-  // The same for the spheres [begin, end).
+  // Of the spheres [begin, end): the force loop takes each chunk's sums as soon as they are final.
   void take_sums(Particles& p, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       p.force[i] = Vec3(force[i].v[0], force[i].v[1], force[i].v[2]);

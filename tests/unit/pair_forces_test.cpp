@@ -348,7 +348,7 @@ void expect_stages_equal_the_scalar_ones(std::uint64_t seed, Select select, Gath
   EXPECT_EQ(scalar_springs, vectorised_springs) << "the same springs erased and stored";
   if constexpr (scatters) {
     Particles vectorised_sums = p;
-    packed.take_sums(vectorised_sums);
+    packed.take_sums(vectorised_sums, 0, vectorised_sums.size());
     EXPECT_EQ(scalar_sums.force, vectorised_sums.force);
     EXPECT_EQ(scalar_sums.torque, vectorised_sums.torque);
   }
