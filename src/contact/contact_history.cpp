@@ -16,6 +16,14 @@ std::vector<Vec3>& ContactHistory::candidate_springs(const CandidatePairs& candi
 
 void ContactHistory::copy_out(const CandidatePairs& candidates) {
   const std::size_t n = candidates.size();
+  // Room for a few more candidates than now: their count creeps up as a packing compacts, and
+  // each growth by reallocation touches fresh memory, which costs far more than the copy itself
+  // on a virtual machine whose host backs memory only when first touched (13 ms for the 5.7 MB of
+  // 10^5 spheres' springs against 0.5 ms for the copy, docs/performance.md).
+  if (by_candidate_.capacity() < n) {
+    by_candidate_.reserve(n + n / 4);
+    candidate_slots_.reserve(n + n / 4);
+  }
   candidate_slots_.assign(candidates.slot.begin(), candidates.slot.end());
   by_candidate_.resize(n);
   for (std::size_t c = 0; c < n; ++c) by_candidate_[c] = xi_[candidate_slots_[c]];
