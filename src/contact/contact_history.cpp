@@ -40,6 +40,7 @@ void ContactHistory::write_back() const {
 void ContactHistory::release() {
   write_back();
   copied_ = false;
+  clean_ = false;
 }
 
 void ContactHistory::carry_over(const PairList& old_list, const PairList& new_list,
@@ -85,13 +86,45 @@ void ContactHistory::carry_over(const PairList& old_list, const PairList& new_li
 }
 
 void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
-  // The candidates' springs are copied out, as the force loop will want them, and then every slot
-  // is cleared: the copy is written back before the slots are read. Clearing all is a fill; testing
-  // each slot for a candidate was a branch as unpredictable as whether the pair is near (it took
-  // as long as choosing the candidates, docs/performance.md).
-  release();
-  copy_out(candidates);
-  std::fill(xi_.begin(), xi_.end(), Vec3::Zero());
+  if (copied_ && clean_) {
+    hand_over(candidates);
+  } else {
+    // The candidates' springs are copied out, as the force loop will want them, and then every
+    // slot is cleared: the copy is written back before the slots are read. Clearing all is a
+    // fill; testing each slot for a candidate was a branch as unpredictable as whether the pair
+    // is near (it took as long as choosing the candidates, docs/performance.md).
+    release();
+    copy_out(candidates);
+    std::fill(xi_.begin(), xi_.end(), Vec3::Zero());
+  }
+  clean_ = true;
+}
+
+// Old and new candidates are both subsequences of the list in slot order, so one merge of their
+// slots hands each new candidate its spring: the old copy's if the slot was a candidate, else
+// zero (the slot's value while clean_). The slots of candidates that are no longer ones are
+// zeroed, since a reader may have written their springs back. The slots are otherwise left
+// alone: where the old way wrote all candidates' springs back, copied the new ones out and
+// cleared every slot, this touches the two copies and the few slots that change (at 10^5 spheres,
+// some 5 MB instead of 25, docs/performance.md).
+void ContactHistory::hand_over(const CandidatePairs& candidates) {
+  const std::size_t n = candidates.size(), old_n = candidate_slots_.size();
+  if (handed_.capacity() < n) handed_.reserve(n + n / 4);  // as in copy_out()
+  handed_.resize(n);
+  const std::uint32_t* const old_slot = candidate_slots_.data();
+  std::size_t o = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::uint32_t s = candidates.slot[c];
+    while (o < old_n && old_slot[o] < s) xi_[old_slot[o++]] = Vec3::Zero();
+    const bool kept = o < old_n && old_slot[o] == s;
+    handed_[c] = kept ? by_candidate_[o] : Vec3::Zero();
+    o += kept;
+  }
+  for (; o < old_n; ++o) xi_[old_slot[o]] = Vec3::Zero();
+  by_candidate_.swap(handed_);
+  if (candidate_slots_.capacity() < n) candidate_slots_.reserve(n + n / 4);
+  candidate_slots_.assign(candidates.slot.begin(), candidates.slot.end());
+  copied_generation_ = candidates.generation;
 }
 
 std::size_t ContactHistory::nonzero() const {

@@ -67,6 +67,8 @@ class ContactHistory {
   void release();
   // Copies the springs of `candidates` out of their slots (after release()).
   void copy_out(const CandidatePairs& candidates);
+  // erase_non_candidates() from the copy of the last candidates (while clean_).
+  void hand_over(const CandidatePairs& candidates);
 
   struct Carried {
     std::uint32_t partner;
@@ -78,6 +80,10 @@ class ContactHistory {
   std::vector<std::uint32_t> candidate_slots_;
   std::uint64_t copied_generation_ = 0;
   bool copied_ = false;
+  // Every slot outside the copy holds zero: true from erase_non_candidates() until the copy is let
+  // go of (a new copy without erasing, or the slots handed out for change).
+  bool clean_ = false;
+  std::vector<Vec3> handed_;  // the next copy, while hand_over() builds it
   std::vector<Vec3> next_;
   std::vector<std::uint32_t> bucket_start_;
   std::vector<Carried> carried_;

@@ -157,6 +157,53 @@ TEST(ContactHistory, TheCandidatesCopyAndTheSlotsAreTheSameSprings) {
   EXPECT_EQ(history.slots(), (std::vector<Vec3>{b, a, changed, Vec3::Zero(), Vec3::Zero()}));
 }
 
+CandidatePairs candidates_at(std::vector<std::uint32_t> slots, std::uint64_t generation) {
+  CandidatePairs c;
+  c.resize(slots.size());
+  c.slot = std::move(slots);
+  c.generation = generation;
+  return c;
+}
+
+// A new choice of candidates hands the springs over from the last choice's copy: kept candidates
+// keep theirs (also when a reader wrote them back in between), new ones start from their slot's
+// spring, and every non-candidate slot is erased.
+TEST(ContactHistory, ANewChoiceHandsTheSpringsOverAndErasesTheRest) {
+  ContactHistory history;
+  const Vec3 a(1, 2, 3), b(-4, 5, 0.5), c(0.25, -0.125, 7), d(9, 9, -9);
+  history.slots() = {a, b, Vec3::Zero(), c, Vec3::Zero(), d};
+  const CandidatePairs first = candidates_at({0, 1, 3}, 2001);
+  history.erase_non_candidates(first);
+  EXPECT_EQ(history.candidate_springs(first), (std::vector<Vec3>{a, b, c}));
+  const Vec3 changed(0.5, 0.5, -0.5);
+  history.candidate_springs(first)[1] = changed;
+  const ContactHistory& reader = history;
+  EXPECT_EQ(reader.slots(),
+            (std::vector<Vec3>{a, changed, Vec3::Zero(), c, Vec3::Zero(), Vec3::Zero()}))
+      << "d is not a candidate: erased";
+
+  // Slots 0 and 3 leave the candidates, 2 and 5 join, 1 stays.
+  const CandidatePairs second = candidates_at({1, 2, 5}, 2002);
+  history.erase_non_candidates(second);
+  EXPECT_EQ(history.candidate_springs(second),
+            (std::vector<Vec3>{changed, Vec3::Zero(), Vec3::Zero()}));
+  EXPECT_EQ(reader.slots(), (std::vector<Vec3>{Vec3::Zero(), changed, Vec3::Zero(), Vec3::Zero(),
+                                               Vec3::Zero(), Vec3::Zero()}));
+  EXPECT_EQ(history.nonzero(), 1u);
+
+  // A copy made without erasing (a choice the history was not told to erase for) leaves the
+  // springs of the earlier candidates in their slots: a candidate of the next choice that was
+  // not in that copy takes its slot's spring, not zero.
+  history.candidate_springs(second)[1] = b;  // slot 2
+  const CandidatePairs third = candidates_at({1, 4}, 2003);
+  EXPECT_EQ(history.candidate_springs(third), (std::vector<Vec3>{changed, Vec3::Zero()}));
+  const CandidatePairs fourth = candidates_at({1, 2}, 2004);
+  history.erase_non_candidates(fourth);
+  EXPECT_EQ(history.candidate_springs(fourth), (std::vector<Vec3>{changed, b}));
+  EXPECT_EQ(reader.slots(), (std::vector<Vec3>{Vec3::Zero(), changed, b, Vec3::Zero(), Vec3::Zero(),
+                                               Vec3::Zero()}));
+}
+
 TEST(ContactHistory, SpringsSurviveRebuildsAndReorderingDuringARun) {
   Simulation once(sheared_rows(), frictional_spec(2.0, 0, 0.5));
   Simulation often(sheared_rows(), frictional_spec(0.05, 3, 0.5));
