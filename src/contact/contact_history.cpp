@@ -96,6 +96,11 @@ void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
     release();
     copy_out(candidates);
     std::fill(xi_.begin(), xi_.end(), Vec3::Zero());
+    // The next hand-over's buffer, written now (a set-up or a rebuild) so that its memory is
+    // not touched for the first time in the loop (resize() leaves Eigen vectors unwritten).
+    if (handed_.capacity() < by_candidate_.capacity()) {
+      handed_.assign(by_candidate_.capacity(), Vec3::Zero());
+    }
   }
   clean_ = true;
 }
