@@ -9,6 +9,7 @@
 // gap, bitwise (contact/pair_forces.hpp).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -44,5 +45,32 @@ void choose_candidates(const Box& box, const Particles& particles, const PairLis
 
 // Every listed pair, for callers that test them all (tests, one-off evaluations).
 CandidatePairs all_listed_pairs(const Box& box, const Particles& particles, const PairList& list);
+
+namespace detail {
+
+// What the choice reads of the spheres and the list.
+struct NearPairTest {
+  NearPairTest(const Box& box, const Particles& particles, const PairList& list, double gap);
+  const Vec3* position;
+  const double* radius;
+  const double* mass;
+  const std::uint32_t* owner;
+  const std::uint32_t* partner;
+  const std::uint8_t* image;
+  std::array<Vec3, image_codes> shifts;
+  double gap;
+};
+
+// The near pairs among the listed pairs [begin, end), written from candidates[k] on (which must
+// have room for end - begin more); returns the new count. Two versions with the same results, bit
+// for bit (tests/unit/neighbor_list_test.cpp): one pair at a time, and, when the compiler targets
+// AVX-512, eight at a time, the near ones stored with compress (at 10^5 spheres a choice took
+// 2.5 ms one pair at a time, docs/performance.md). Without AVX-512 the scalar one runs.
+std::size_t choose_near_scalar(const NearPairTest& t, std::size_t begin, std::size_t end,
+                               std::size_t k, CandidatePairs& candidates);
+std::size_t choose_near_avx512(const NearPairTest& t, std::size_t begin, std::size_t end,
+                               std::size_t k, CandidatePairs& candidates);
+
+}  // namespace detail
 
 }  // namespace flowarrest

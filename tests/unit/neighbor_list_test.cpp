@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "contact/avx512_lanes.hpp"
 #include "core/errors.hpp"
 #include "test_random.hpp"
 
@@ -419,6 +420,45 @@ TEST(NeighborList, ListAndCandidatesHoldEveryContactWhileSpheresMoveAndCellDefor
   // The candidates were chosen again between builds, by their own (smaller) gap.
   EXPECT_GT(choices_between_builds, list.builds());
   EXPECT_LT(list.candidates().size(), list.pairs().pairs());
+}
+
+// The vectorised choice of the candidates chooses the scalar one's pairs with the same fields, bit
+// for bit, also from a range that starts and ends within a group of eight and with gaps that
+// take from none to all of the listed pairs.
+TEST(NeighborList, TheVectorisedChoiceOfCandidatesEqualsTheScalarOne) {
+#ifndef FLOWARREST_AVX512_LANES
+  GTEST_SKIP() << "built without AVX-512";
+#else
+  Random random(27);
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(9.0, 10.0, 11.0), 3.5, -2.0, 4.0);
+  Particles p = random_spheres(random, box, 1300);
+  for (std::size_t i = 0; i < p.size(); ++i) p.mass[i] = random.uniform(0.5, 2.0);
+  NeighborList list(0.3);
+  list.build(box, p);
+  const PairList& pairs = list.pairs();
+  ASSERT_GT(pairs.pairs(), 5000u);
+  for (const double gap : {1e-12, 0.005, 0.05, 0.3}) {
+    for (const auto& [begin, end] : {std::pair<std::size_t, std::size_t>{0, pairs.pairs()},
+                                     std::pair<std::size_t, std::size_t>{3, pairs.pairs() - 5}}) {
+      SCOPED_TRACE(testing::Message() << "gap " << gap << " pairs " << begin << "-" << end);
+      const detail::NearPairTest test(box, p, pairs, gap);
+      CandidatePairs scalar, vectorised;
+      scalar.resize(end - begin + 2), vectorised.resize(end - begin + 2);
+      const std::size_t kept = detail::choose_near_scalar(test, begin, end, 2, scalar);
+      ASSERT_EQ(detail::choose_near_avx512(test, begin, end, 2, vectorised), kept);
+      ASSERT_GT(kept, 2u);
+      scalar.resize(kept), vectorised.resize(kept);
+      EXPECT_EQ(vectorised.owner, scalar.owner);
+      EXPECT_EQ(vectorised.partner, scalar.partner);
+      EXPECT_EQ(vectorised.slot, scalar.slot);
+      EXPECT_EQ(vectorised.image, scalar.image);
+      EXPECT_EQ(vectorised.reduced_mass, scalar.reduced_mass);
+      if (gap == 0.3) {
+        EXPECT_EQ(kept - 2, end - begin) << "the skin: every listed pair";
+      }
+    }
+  }
+#endif
 }
 
 }  // namespace
