@@ -1,5 +1,7 @@
 #include "contact/contact_history.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 
 namespace flowarrest {
@@ -85,9 +87,9 @@ void ContactHistory::carry_over(const PairList& old_list, const PairList& new_li
   xi_.swap(next_);
 }
 
-void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
+void ContactHistory::erase_non_candidates(const CandidatePairs& candidates, int threads) {
   if (copied_ && clean_) {
-    hand_over(candidates);
+    hand_over(candidates, threads);
   } else {
     // The candidates' springs are copied out, as the force loop will want them, and then every
     // slot is cleared: the copy is written back before the slots are read. Clearing all is a
@@ -112,23 +114,41 @@ void ContactHistory::erase_non_candidates(const CandidatePairs& candidates) {
 // alone: where the old way wrote all candidates' springs back, copied the new ones out and
 // cleared every slot, this touches the two copies and the few slots that change (at 10^5 spheres,
 // some 5 MB instead of 25, docs/performance.md).
-void ContactHistory::hand_over(const CandidatePairs& candidates) {
+void ContactHistory::hand_over(const CandidatePairs& candidates, int threads) {
   const std::size_t n = candidates.size(), old_n = candidate_slots_.size();
   if (handed_.capacity() < n) handed_.reserve(n + n / 4);  // as in copy_out()
   handed_.resize(n);
-  const std::uint32_t* const old_slot = candidate_slots_.data();
-  std::size_t o = 0;
-  for (std::size_t c = 0; c < n; ++c) {
-    const std::uint32_t s = candidates.slot[c];
-    while (o < old_n && old_slot[o] < s) xi_[old_slot[o++]] = Vec3::Zero();
-    const bool kept = o < old_n && old_slot[o] == s;
-    handed_[c] = kept ? by_candidate_[o] : Vec3::Zero();
-    o += kept;
-  }
-  for (; o < old_n; ++o) xi_[old_slot[o]] = Vec3::Zero();
-  by_candidate_.swap(handed_);
   if (candidate_slots_.capacity() < n) candidate_slots_.reserve(n + n / 4);
-  candidate_slots_.assign(candidates.slot.begin(), candidates.slot.end());
+  candidate_slots_.resize(std::max(n, old_n));  // the old slots are read until all are merged
+  const std::uint32_t* const old_slot = candidate_slots_.data();
+  const std::uint32_t* const new_slot = candidates.slot.data();
+  // Where new candidate c's slot falls among the old ones: each thread merges a run of the new
+  // candidates with the old ones of the same slots, so that together they do the one merge.
+  auto old_at = [&](std::size_t c) {
+    return c >= n ? old_n
+                  : static_cast<std::size_t>(
+                        std::lower_bound(old_slot, old_slot + old_n, new_slot[c]) - old_slot);
+  };
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t c_begin = n * t / team, c_end = n * (t + 1) / team;
+    std::size_t o = t == 0 ? 0 : old_at(c_begin);
+    const std::size_t o_end = t + 1 == team ? old_n : old_at(c_end);
+    for (std::size_t c = c_begin; c < c_end; ++c) {
+      const std::uint32_t s = new_slot[c];
+      while (o < o_end && old_slot[o] < s) xi_[old_slot[o++]] = Vec3::Zero();
+      const bool kept = o < o_end && old_slot[o] == s;
+      handed_[c] = kept ? by_candidate_[o] : Vec3::Zero();
+      o += kept;
+    }
+    for (; o < o_end; ++o) xi_[old_slot[o]] = Vec3::Zero();
+#pragma omp barrier
+    std::copy(new_slot + c_begin, new_slot + c_end, candidate_slots_.begin() + c_begin);
+  }
+  candidate_slots_.resize(n);
+  by_candidate_.swap(handed_);
   copied_generation_ = candidates.generation;
 }
 

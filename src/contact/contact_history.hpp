@@ -56,8 +56,9 @@ class ContactHistory {
 
   // Erases the springs of the pairs that are not candidates (after a new choice of them): the
   // force loop tests only candidates, so it would not see these pairs separate. They are apart
-  // (by at least the candidate gap), so erasing is what the force loop would have done.
-  void erase_non_candidates(const CandidatePairs& candidates);
+  // (by at least the candidate gap), so erasing is what the force loop would have done. Springs
+  // handed over from the last choice's copy go on `threads` threads (the same on any number).
+  void erase_non_candidates(const CandidatePairs& candidates, int threads = 1);
 
   std::size_t nonzero() const;
 
@@ -68,7 +69,7 @@ class ContactHistory {
   // Copies the springs of `candidates` out of their slots (after release()).
   void copy_out(const CandidatePairs& candidates);
   // erase_non_candidates() from the copy of the last candidates (while clean_).
-  void hand_over(const CandidatePairs& candidates);
+  void hand_over(const CandidatePairs& candidates, int threads);
 
   struct Carried {
     std::uint32_t partner;

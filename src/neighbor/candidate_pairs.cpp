@@ -1,11 +1,16 @@
 #include "neighbor/candidate_pairs.hpp"
 
+#include <omp.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <limits>
 #include <string>
 
 #include "contact/avx512_lanes.hpp"
 #include "contact/contact_geometry.hpp"
+#include "core/chunks.hpp"
 #include "core/errors.hpp"
 
 namespace flowarrest {
@@ -96,8 +101,29 @@ FLOWARREST_AVX512_END
 
 }  // namespace detail
 
+namespace {
+
+std::size_t choose_near(const detail::NearPairTest& test, std::size_t begin, std::size_t end,
+                        std::size_t k, CandidatePairs& candidates) {
+#ifdef FLOWARREST_AVX512_LANES
+  return detail::choose_near_avx512(test, begin, end, k, candidates);
+#else
+  return detail::choose_near_scalar(test, begin, end, k, candidates);
+#endif
+}
+
+// Moves the candidates [from, from + count) to [to, to + count), to <= from.
+void move_down(CandidatePairs& c, std::size_t from, std::size_t to, std::size_t count) {
+  auto move = [&](auto& lanes) {
+    std::memmove(lanes.data() + to, lanes.data() + from, count * sizeof(lanes[0]));
+  };
+  move(c.owner), move(c.partner), move(c.slot), move(c.image), move(c.reduced_mass);
+}
+
+}  // namespace
+
 void choose_candidates(const Box& box, const Particles& particles, const PairList& list, double gap,
-                       CandidatePairs& candidates) {
+                       CandidatePairs& candidates, int threads) {
   const std::size_t pairs = list.pairs();
   if (list.owner.size() != pairs || list.image.size() != pairs) {
     throw SimulationError("contact candidates: " + std::to_string(list.owner.size()) +
@@ -107,11 +133,41 @@ void choose_candidates(const Box& box, const Particles& particles, const PairLis
   // Room for every pair: the loops write each pair's lanes before they know whether to keep it.
   candidates.resize(pairs);
   const detail::NearPairTest test(box, particles, list, gap);
-#ifdef FLOWARREST_AVX512_LANES
-  candidates.resize(detail::choose_near_avx512(test, 0, pairs, 0, candidates));
-#else
-  candidates.resize(detail::choose_near_scalar(test, 0, pairs, 0, candidates));
-#endif
+  const std::size_t rows = list.rows(), chunks = chunk_count(rows);
+  if (threads <= 1 || chunks <= 1) {
+    candidates.resize(choose_near(test, 0, pairs, 0, candidates));
+  } else {
+    // Each thread chooses among the rows of its own chunks of spheres (whose positions it has
+    // just moved), packing its near pairs from the start of its rows' pairs; then, in thread
+    // order, each moves its pairs down behind those of the threads before it. The near pairs
+    // and their order do not depend on where a pass starts and ends (the two versions above
+    // agree bit for bit), so the candidates are those of one pass on any number of threads.
+    std::vector<std::size_t> kept(static_cast<std::size_t>(threads), 0);
+#pragma omp parallel num_threads(threads)
+    {
+      const int team = omp_get_num_threads(), t = omp_get_thread_num();
+      auto first_pair = [&](int thread) {
+        return std::size_t{
+            list.row_start[std::min(rows, first_chunk(chunks, team, thread) * chunk_size)]};
+      };
+      const std::size_t begin = first_pair(t), end = first_pair(t + 1);
+      kept[t] = choose_near(test, begin, end, begin, candidates) - begin;
+#pragma omp barrier
+#pragma omp for ordered schedule(static, 1)
+      for (int u = 0; u < team; ++u) {
+#pragma omp ordered
+        {
+          // Iteration u runs on thread u (static schedule, one iteration each).
+          std::size_t to = 0;
+          for (int v = 0; v < u; ++v) to += kept[v];
+          if (to != begin) move_down(candidates, begin, to, kept[u]);
+        }
+      }
+    }
+    std::size_t total = 0;
+    for (std::size_t k : kept) total += k;
+    candidates.resize(total);
+  }
   static std::atomic<std::uint64_t> choices{0};
   candidates.generation = ++choices;
 }

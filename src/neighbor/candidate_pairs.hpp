@@ -39,9 +39,11 @@ struct CandidatePairs {
   }
 };
 
-// The listed pairs whose surfaces are closer than `gap` at the particles' present positions.
+// The listed pairs whose surfaces are closer than `gap` at the particles' present positions,
+// chosen on `threads` threads (each among the rows of its chunks of spheres, core/chunks.hpp), the
+// same on any number.
 void choose_candidates(const Box& box, const Particles& particles, const PairList& list, double gap,
-                       CandidatePairs& candidates);
+                       CandidatePairs& candidates, int threads = 1);
 
 // Every listed pair, for callers that test them all (tests, one-off evaluations).
 CandidatePairs all_listed_pairs(const Box& box, const Particles& particles, const PairList& list);

@@ -84,12 +84,14 @@ void NeighborList::build(const Box& box, Particles& particles) {
   choose_candidates(box, particles);
 }
 
-void NeighborList::choose_candidates(const Box& box, const Particles& particles) {
-  flowarrest::choose_candidates(box, particles, list_, candidate_gap_, candidates_);
+void NeighborList::choose_candidates(const Box& box, const Particles& particles, int threads) {
+  flowarrest::choose_candidates(box, particles, list_, candidate_gap_, candidates_, threads);
   chosen_positions_.resize(particles.size());
-  for (std::size_t i = 0; i < particles.size(); ++i) {
-    chosen_positions_[i] = box.fractional(particles.position[i]);
-  }
+  for_each_chunk(particles.size(), threads, [&](std::size_t, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      chosen_positions_[i] = box.fractional(particles.position[i]);
+    }
+  });
   chosen_h_inv_ = box.h_inv();
   ++candidate_choices_;
 }

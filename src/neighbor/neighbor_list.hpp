@@ -43,8 +43,9 @@ class NeighborList {
   // if the cell is thinner than twice the list cutoff (a sphere would meet two images of the same
   // neighbour).
   void build(const Box& box, Particles& particles);
-  // Chooses the candidates again from the list as it is, at the present positions.
-  void choose_candidates(const Box& box, const Particles& particles);
+  // Chooses the candidates again from the list as it is, at the present positions, on `threads`
+  // threads (the same candidates on any number).
+  void choose_candidates(const Box& box, const Particles& particles, int threads = 1);
 
   // What is out of date, found in one pass over the particles. With A = H H_build^-1 and the
   // non-affine displacements u_i = r_i - A r_i(build), a pair that was farther than c + gap at

@@ -136,8 +136,8 @@ void Simulation::update_neighbors() {
     flip_cell();
     rebuild_neighbors();
   } else if (stale.candidates) {
-    neighbors_.choose_candidates(state_.box, state_.particles);
-    history_.erase_non_candidates(neighbors_.candidates());
+    neighbors_.choose_candidates(state_.box, state_.particles, integrator_.threads());
+    history_.erase_non_candidates(neighbors_.candidates(), integrator_.threads());
   }
 }
 

@@ -204,6 +204,44 @@ TEST(ContactHistory, ANewChoiceHandsTheSpringsOverAndErasesTheRest) {
                                                Vec3::Zero()}));
 }
 
+// Random slots of `slots`, in order, each taken with probability `fraction`.
+std::vector<std::uint32_t> some_slots(test::Random& random, std::uint32_t slots, double fraction) {
+  std::vector<std::uint32_t> chosen;
+  for (std::uint32_t s = 0; s < slots; ++s) {
+    if (random.uniform(0.0, 1.0) < fraction) chosen.push_back(s);
+  }
+  return chosen;
+}
+
+// Springs handed over on several threads (each merging a run of the new candidates) are those of
+// one thread: after every choice, the candidates' springs and all slots, through choices that
+// keep most candidates, replace them all, or leave none.
+TEST(ContactHistory, SpringsHandedOverOnSeveralThreadsAreThoseOfOne) {
+  const std::uint32_t slots = 5000;
+  for (const int threads : {2, 3, 7}) {
+    SCOPED_TRACE(testing::Message() << threads << " threads");
+    test::Random random(41);
+    std::vector<Vec3> start(slots);
+    for (Vec3& xi : start) xi = random.vector(-1.0, 1.0);
+    ContactHistory one, several;
+    one.slots() = start, several.slots() = start;
+    std::uint64_t generation = 3000;
+    for (const double fraction : {0.5, 0.45, 0.9, 0.0, 0.3, 0.31, 1.0, 0.02}) {
+      const CandidatePairs chosen =
+          candidates_at(some_slots(random, slots, fraction), ++generation);
+      one.erase_non_candidates(chosen, 1);
+      several.erase_non_candidates(chosen, threads);
+      ASSERT_EQ(several.candidate_springs(chosen), one.candidate_springs(chosen));
+      // The force loop changes some springs before the next choice.
+      std::vector<Vec3>& a = one.candidate_springs(chosen);
+      std::vector<Vec3>& b = several.candidate_springs(chosen);
+      for (std::size_t c = 0; c < a.size(); c += 3) a[c] = b[c] = random.vector(-1.0, 1.0);
+      const ContactHistory &read_one = one, &read_several = several;
+      ASSERT_EQ(read_several.slots(), read_one.slots());
+    }
+  }
+}
+
 TEST(ContactHistory, SpringsSurviveRebuildsAndReorderingDuringARun) {
   Simulation once(sheared_rows(), frictional_spec(2.0, 0, 0.5));
   Simulation often(sheared_rows(), frictional_spec(0.05, 3, 0.5));

@@ -461,5 +461,31 @@ TEST(NeighborList, TheVectorisedChoiceOfCandidatesEqualsTheScalarOne) {
 #endif
 }
 
+// Chosen on several threads (each among the rows of its chunks of spheres, then packed together),
+// the candidates are those of one thread, field for field.
+TEST(NeighborList, CandidatesChosenOnSeveralThreadsAreThoseOfOne) {
+  Random random(28);
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(14.0, 15.0, 16.0), 3.5, -2.0, 4.0);
+  Particles p = random_spheres(random, box, 4200);  // five chunks of spheres
+  for (std::size_t i = 0; i < p.size(); ++i) p.mass[i] = random.uniform(0.5, 2.0);
+  NeighborList list(0.3);
+  list.build(box, p);
+  for (const double gap : {0.005, 0.1}) {
+    CandidatePairs one;
+    choose_candidates(box, p, list.pairs(), gap, one, 1);
+    ASSERT_GT(one.size(), 1000u);
+    for (const int threads : {2, 3, 8}) {
+      SCOPED_TRACE(testing::Message() << "gap " << gap << ", " << threads << " threads");
+      CandidatePairs several;
+      choose_candidates(box, p, list.pairs(), gap, several, threads);
+      EXPECT_EQ(several.owner, one.owner);
+      EXPECT_EQ(several.partner, one.partner);
+      EXPECT_EQ(several.slot, one.slot);
+      EXPECT_EQ(several.image, one.image);
+      EXPECT_EQ(several.reduced_mass, one.reduced_mass);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace flowarrest
