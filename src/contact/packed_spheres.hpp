@@ -38,11 +38,25 @@ struct PackedSpheres {
   static double* numbers(Array& a) { return a.data()->v; }
   alignas(32) double shift[4 * image_codes];
 
+  // Whether the positions are packed for this evaluation: the vectorised selection reads them,
+  // the scalar one does not.
+  bool positions = false;
+
   // Packs the state and sets whether the sums are used (`use_sums`: whether the caller adds into
   // them; the threaded loop does not).
   void pack(const Particles& p, const std::array<Vec3, image_codes>& shifts, bool use_sums = true) {
     prepare(p.size(), shifts, use_sums);
     pack_spheres(p, 0, p.size());
+  }
+  // For an evaluation without packed positions or sums (few candidates, below).
+  void leave_unpacked() { positions = false, sums = false; }
+  // Whether a force evaluation of `candidates` candidates among `particles` spheres is worth
+  // packing for: the pack and the sums' copy cost some 2.6 ns per sphere at N = 10^4, which the
+  // vectorised stages repay only when there are enough candidates (the protocol's gas has one per
+  // hundred spheres, a dense packing 2.4 per sphere; docs/performance.md). The stages give the
+  // same numbers either way.
+  static bool worth_packing(std::size_t candidates, std::size_t particles) {
+    return 4 * candidates >= particles;
   }
   // The same in two parts, so that threads can pack their own spheres: the sizes and shifts;
   // then the spheres [begin, end).
@@ -50,6 +64,7 @@ struct PackedSpheres {
                [[maybe_unused]] const std::array<Vec3, image_codes>& shifts,
                [[maybe_unused]] bool use_sums) {
 #if defined(FLOWARREST_AVX512_LANES) || defined(FLOWARREST_AVX2_LANES)
+    positions = true;
     position.resize(n);
 #ifdef FLOWARREST_AVX512_LANES
     sums = use_sums && n <= packed_sums_max_particles;

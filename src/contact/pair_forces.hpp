@@ -243,8 +243,15 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   const bool several = threaded && threaded->threads() > 1 && force_loop_is_split(list.pairs());
   block_sums.assign(blocks, {});
   block_contacts.assign(blocks, 0);
+  // Few candidates (a gas): the scalar selection and scatter, straight from and into the
+  // particles' arrays, without packing (detail::PackedSpheres::worth_packing()).
+  const bool packing = detail::PackedSpheres::worth_packing(candidates.size(), p.size());
   if (!several) {
-    packed.pack(p, shifts);
+    if (packing) {
+      packed.pack(p, shifts);
+    } else {
+      packed.leave_unpacked();
+    }
     detail::clear_force_sums(packed, p);
     const detail::ScatterToSpheres keep{p, packed, springs};
     detail::FinishedChunks finished{packed, p, after_forces};
@@ -258,6 +265,7 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
     finished.up_to(p.size());
   } else {
     packed.prepare(p.size(), shifts, /*use_sums=*/false);
+    if (!packing) packed.leave_unpacked();
     const std::size_t chunks = chunk_count(p.size());
 #pragma omp parallel num_threads(threaded->threads())
     {
@@ -269,7 +277,7 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
            ++c) {
         const std::size_t begin = c * chunk_size;
         const std::size_t end = std::min(p.size(), begin + chunk_size);
-        packed.pack_spheres(p, begin, end);
+        if (packing) packed.pack_spheres(p, begin, end);
         for (std::size_t i = begin; i < end; ++i) {
           p.force[i].setZero();
           p.torque[i].setZero();

@@ -189,12 +189,13 @@ inline void select_touching(const Particles& p, const CandidatePairs& candidates
                             [[maybe_unused]] const PackedSpheres& packed, std::size_t start,
                             std::size_t end, std::vector<Vec3>& springs, ContactBatch& b) {
 #if defined(FLOWARREST_AVX512_LANES)
-  select_touching_avx512(p, candidates, shifts, packed, start, end, springs, b);
+  if (packed.positions)
+    return select_touching_avx512(p, candidates, shifts, packed, start, end, springs, b);
 #elif defined(FLOWARREST_AVX2_LANES)
-  select_touching_avx2(p, candidates, shifts, packed, start, end, springs, b);
-#else
-  select_touching_scalar(p, candidates, shifts, start, end, springs, b);
+  if (packed.positions)
+    return select_touching_avx2(p, candidates, shifts, packed, start, end, springs, b);
 #endif
+  select_touching_scalar(p, candidates, shifts, start, end, springs, b);
 }
 
 }  // namespace flowarrest::detail

@@ -169,6 +169,50 @@ TEST(PairForces, LargeSystemsAddIntoTheParticlesForces) {
   }
 }
 
+// With few candidates (a gas) the loop neither packs the spheres nor sums into packed sums: the
+// scalar selection and scatter work on the particles' arrays. Its forces, torques, springs and
+// sums are those of the packed stages, bit for bit, on one thread and on two.
+TEST(PairForces, AGasIsEvaluatedUnpackedWithThePackedStagesNumbers) {
+  test::Random random(23);
+  const std::size_t n = 12000;
+  const double side = std::cbrt(static_cast<double>(n) * 0.5236 / 0.03);  // phi = 0.03
+  const Box box = Box::from_lammps(Vec3::Zero(), Vec3(side, side, side), 0.2 * side, 0.0, 0.0);
+  Particles start = random_packing(box, n, random);
+  NeighborList neighbors(1.0, /*candidate_gap=*/0.005);
+  neighbors.build(box, start);
+  const PairList& list = neighbors.pairs();
+  const CandidatePairs& few = neighbors.candidates();
+  const CandidatePairs all = all_listed_pairs(box, start, list);
+  ASSERT_FALSE(detail::PackedSpheres::worth_packing(few.size(), n)) << few.size() << " candidates";
+  ASSERT_TRUE(detail::PackedSpheres::worth_packing(all.size(), n)) << all.size() << " pairs";
+  ASSERT_TRUE(force_loop_is_split(list.pairs())) << "two threads need several blocks";
+  HookeHistory model;
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE(testing::Message() << threads << " threads");
+    Particles unpacked = start, packed = start;
+    ContactHistory unpacked_history, packed_history;
+    unpacked_history.slots().assign(list.pairs(), Vec3::Zero());
+    packed_history.slots().assign(list.pairs(), Vec3::Zero());
+    ThreadedForces threaded(threads);
+    for (int step = 0; step < 3; ++step) {
+      const ContactSums a = compute_pair_forces(model, box, unpacked, list, few, unpacked_history,
+                                                true, 0.02, nullptr, &threaded);
+      const ContactSums b =
+          compute_pair_forces(model, box, packed, list, all, packed_history, true, 0.02);
+      ASSERT_GT(a.contacts, 100u);
+      EXPECT_EQ(a.contacts, b.contacts);
+      EXPECT_EQ(a.virial, b.virial);
+      EXPECT_EQ(a.elastic_energy, b.elastic_energy);
+      EXPECT_EQ(unpacked.force, packed.force) << "step " << step;
+      EXPECT_EQ(unpacked.torque, packed.torque) << "step " << step;
+      EXPECT_EQ(unpacked_history.slots(), packed_history.slots()) << "step " << step;
+      for (Particles* p : {&unpacked, &packed}) {
+        for (std::size_t i = 0; i < n; ++i) p->position[i] += 0.02 * p->velocity[i];
+      }
+    }
+  }
+}
+
 // Testing only the candidates must give the forces of testing every listed pair, bitwise, also
 // when touching pairs jump out of the candidates in one step (their springs are then erased by
 // ContactHistory::erase_non_candidates, as the force loop would have).
