@@ -6,6 +6,19 @@
 
 namespace flowarrest {
 
+namespace {
+
+// Room for a quarter more than `n`: the candidates' count creeps up as a packing compacts, and
+// each growth by reallocation touches fresh memory, which costs far more than the copy itself on
+// a virtual machine whose host backs memory only when first touched (13 ms for the 5.7 MB of
+// 10^5 spheres' springs against 0.5 ms for the copy, docs/performance.md).
+template <class T>
+void reserve_with_room(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n) v.reserve(n + n / 4);
+}
+
+}  // namespace
+
 std::vector<Vec3>& ContactHistory::candidate_springs(const CandidatePairs& candidates) {
   if (copied_ && candidates.generation != 0 && candidates.generation == copied_generation_ &&
       by_candidate_.size() == candidates.size()) {
@@ -18,14 +31,8 @@ std::vector<Vec3>& ContactHistory::candidate_springs(const CandidatePairs& candi
 
 void ContactHistory::copy_out(const CandidatePairs& candidates) {
   const std::size_t n = candidates.size();
-  // Room for a few more candidates than now: their count creeps up as a packing compacts, and
-  // each growth by reallocation touches fresh memory, which costs far more than the copy itself
-  // on a virtual machine whose host backs memory only when first touched (13 ms for the 5.7 MB of
-  // 10^5 spheres' springs against 0.5 ms for the copy, docs/performance.md).
-  if (by_candidate_.capacity() < n) {
-    by_candidate_.reserve(n + n / 4);
-    candidate_slots_.reserve(n + n / 4);
-  }
+  reserve_with_room(by_candidate_, n);
+  reserve_with_room(candidate_slots_, n);
   candidate_slots_.assign(candidates.slot.begin(), candidates.slot.end());
   by_candidate_.resize(n);
   for (std::size_t c = 0; c < n; ++c) by_candidate_[c] = xi_[candidate_slots_[c]];
@@ -116,9 +123,9 @@ void ContactHistory::erase_non_candidates(const CandidatePairs& candidates, int 
 // some 5 MB instead of 25, docs/performance.md).
 void ContactHistory::hand_over(const CandidatePairs& candidates, int threads) {
   const std::size_t n = candidates.size(), old_n = candidate_slots_.size();
-  if (handed_.capacity() < n) handed_.reserve(n + n / 4);  // as in copy_out()
+  reserve_with_room(handed_, n);
   handed_.resize(n);
-  if (candidate_slots_.capacity() < n) candidate_slots_.reserve(n + n / 4);
+  reserve_with_room(candidate_slots_, n);
   candidate_slots_.resize(std::max(n, old_n));  // the old slots are read until all are merged
   const std::uint32_t* const old_slot = candidate_slots_.data();
   const std::uint32_t* const new_slot = candidates.slot.data();
