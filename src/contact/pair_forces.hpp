@@ -191,18 +191,6 @@ inline bool force_loop_is_split(std::size_t listed_pairs) {
   return listed_pairs > detail::one_block_slots;
 }
 
-// Whether the force loop of `candidates` among `listed_pairs` pairs of `particles` spheres runs
-// on the threads asked for: when its list is several blocks, and when it is a gas (too few
-// candidates to pack, detail::PackedSpheres::worth_packing()) of more than one chunk of spheres,
-// whose step is mostly the integrators' work per sphere: one thread then evaluates the one block
-// while each clears and kicks the spheres it integrates (on one thread, the other core's cleared
-// and kicked lines crossed at every step, docs/performance.md).
-inline bool force_loop_is_threaded(std::size_t listed_pairs, std::size_t candidates,
-                                   std::size_t particles) {
-  return force_loop_is_split(listed_pairs) ||
-         (particles > chunk_size && !detail::PackedSpheres::worth_packing(candidates, particles));
-}
-
 // Sets particles.force and particles.torque to the contact forces of all touching pairs, testing
 // the candidates of the list (all touching pairs must be among them). The history of a candidate
 // that does not touch is erased (LAMMPS semantics). A non-null affine_gradient (the cell's L)
@@ -252,8 +240,7 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   }
   bounds[blocks] = candidates.size();
 
-  const bool several = threaded && threaded->threads() > 1 &&
-                       force_loop_is_threaded(list.pairs(), candidates.size(), p.size());
+  const bool several = threaded && threaded->threads() > 1 && force_loop_is_split(list.pairs());
   block_sums.assign(blocks, {});
   block_contacts.assign(blocks, 0);
   // Few candidates (a gas): the scalar selection and scatter, straight from and into the

@@ -138,7 +138,6 @@ void Simulation::update_neighbors() {
   } else if (stale.candidates) {
     neighbors_.choose_candidates(state_.box, state_.particles, integrator_.threads());
     history_.erase_non_candidates(neighbors_.candidates(), integrator_.threads());
-    follow_the_force_loop_threads();  // a gas may have become dense, or a packing dilute
   }
 }
 
@@ -170,13 +169,11 @@ void Simulation::rebuild_neighbors() {
   neighbors_.build(state_.box, state_.particles);
   history_.carry_over(neighbors_.previous_pairs(), neighbors_.pairs(), new_index_of_old);
   history_.erase_non_candidates(neighbors_.candidates());
-  follow_the_force_loop_threads();
+  follow_the_force_loop_threads();  // only a new list changes the pairs' count
 }
 
 void Simulation::follow_the_force_loop_threads() {
-  const bool threaded = force_loop_is_threaded(
-      neighbors_.pairs().pairs(), neighbors_.candidates().size(), state_.particles.size());
-  const int threads = threaded ? spec_.threads : 1;
+  const int threads = force_loop_is_split(neighbors_.pairs().pairs()) ? spec_.threads : 1;
   integrator_.set_threads(threads);
   if (cell_integrator_) cell_integrator_->set_threads(threads);
 }

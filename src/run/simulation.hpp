@@ -121,12 +121,11 @@ class Simulation {
   void rebuild_neighbors();
   // `after_forces`: as compute_pair_forces()'s.
   void compute_forces(bool update_history, const ChunkWork* after_forces = nullptr);
-  // The threads of the loops over the spheres follow the force loop's (force_loop_is_threaded():
-  // a list of several blocks, or a gas of more than one chunk of spheres): while the force loop
-  // runs on one thread (N ~ 1000) so does everything else, since the passes over the spheres
-  // then cost more on two threads than on one (each core would read what the other wrote:
-  // docs/performance.md). Every loop gives the same results on any number of threads, so this
-  // changes no number. Followed at every new list and every new choice of the candidates.
+  // The threads of the loops over the spheres follow the force loop's: while the list is one
+  // block (a dilute gas; N ~ 1000), the force loop runs on one thread and so does everything
+  // else, since the passes over the spheres then cost more on two threads than on one (each
+  // core would read what the other wrote: docs/performance.md). Every loop gives the same
+  // results on any number of threads, so this changes no number.
   void follow_the_force_loop_threads();
 
   State state_;

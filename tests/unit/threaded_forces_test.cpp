@@ -218,47 +218,5 @@ TEST(ThreadedForces, ARunWhoseListOutgrowsOneBlockIsTheSameOnAnyNumberOfThreads)
   EXPECT_EQ(one.history().slots(), two.history().slots());
 }
 
-// A gas of several chunks of spheres runs on the team although its list is one block: its few
-// candidates are left unpacked, one thread evaluates them and each clears and kicks its own
-// spheres (force_loop_is_threaded()). The run is the same on 1, 2 and 3 threads, bit for bit,
-// through collisions and through its compression into a packing that is packed again.
-TEST(ThreadedForces, AGasRunsOnTheTeamAndIsTheSameOnAnyNumberOfThreads) {
-  GasSpec gas;
-  gas.n = 4000;
-  gas.volume_fraction = 0.05;
-  gas.seed = 6;
-  InitialState initial = random_gas(gas);
-  test::Random random(61);
-  for (Vec3& v : initial.particles.velocity) v = random.vector(-0.5, 0.5);
-  auto run = [&](int threads) {
-    SimulationSpec spec;
-    spec.threads = threads;
-    Simulation sim(State{initial.box, initial.particles, 0}, spec);
-    std::size_t most_contacts = 0;
-    for (int k = 0; k < 10; ++k) {
-      sim.run(20);
-      most_contacts = std::max(most_contacts, sim.contact_sums().contacts);
-    }
-    const std::size_t pairs = sim.neighbors().pairs().pairs();
-    EXPECT_FALSE(force_loop_is_split(pairs)) << "one block";
-    EXPECT_TRUE(force_loop_is_threaded(pairs, sim.neighbors().candidates().size(), gas.n));
-    EXPECT_GT(most_contacts, 5u) << "collisions";
-    sim.deform(0.55 * Mat3::Identity());  // phi 0.05 -> 0.3
-    sim.run(100);
-    EXPECT_TRUE(detail::PackedSpheres::worth_packing(sim.neighbors().candidates().size(), gas.n))
-        << "packed again";
-    return sim;
-  };
-  const Simulation one = run(1);
-  for (const int threads : {2, 3}) {
-    const Simulation other = run(threads);
-    const Particles &a = one.state().particles, &b = other.state().particles;
-    EXPECT_EQ(a.position, b.position) << threads << " threads";
-    EXPECT_EQ(a.velocity, b.velocity) << threads << " threads";
-    EXPECT_EQ(a.omega, b.omega) << threads << " threads";
-    EXPECT_EQ(one.history().slots(), other.history().slots()) << threads << " threads";
-  }
-}
-
 }  // namespace
 }  // namespace flowarrest
