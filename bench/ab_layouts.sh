@@ -9,12 +9,14 @@
 # builds and commits alternating, R rounds. Printed: each build's median, each commit's median
 # over all its runs, and the last line
 #   ab_layouts B/A: X
-# (the ratio of the medians, B's cost over A's: below 1 when B is faster).
-# Usage: bench/ab_layouts.sh [-n N] [-s STEPS] [-r ROUNDS] [--aligns "16 32 64"] [--cpu C] A B
+# (the ratio of the medians, B's cost over A's: below 1 when B is faster). `-t T` runs T threads
+# (`flowarrest_bench --threads T`; with --cpu C, on the cores C to C + T - 1).
+# Usage: bench/ab_layouts.sh [-n N] [-s STEPS] [-r ROUNDS] [-t THREADS] [--aligns "16 32 64"]
+#        [--cpu C] A B
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-n=10000 steps=2000 rounds=3 aligns="16 32 64" cpu=""
+n=10000 steps=2000 rounds=3 threads=1 aligns="16 32 64" cpu=""
 data_dir=${DATA_DIR:-$repo/bench/data}
 die() { echo "ab_layouts.sh: error: $*" >&2; exit 1; }
 log() { echo "[ab] $*" >&2; }
@@ -24,22 +26,25 @@ while [[ $# -gt 0 ]]; do
     -n) n=$2; shift 2 ;;
     -s) steps=$2; shift 2 ;;
     -r) rounds=$2; shift 2 ;;
+    -t) threads=$2; shift 2 ;;
     --aligns) aligns=$2; shift 2 ;;
     --cpu) cpu=$2; shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     -*) die "unknown option '$1' (see --help)" ;;
     *) revs+=("$1"); shift ;;
   esac
 done
 ((${#revs[@]} == 2)) || die "give two commits, A and B (see --help)"
-[[ $n =~ ^[0-9]+$ && $steps =~ ^[0-9]+$ && $rounds =~ ^[0-9]+$ ]] && ((rounds > 0)) ||
-  die "-n, -s and -r take whole numbers (got '$n', '$steps', '$rounds')"
+[[ $n =~ ^[0-9]+$ && $steps =~ ^[0-9]+$ && $rounds =~ ^[0-9]+$ && $threads =~ ^[0-9]+$ ]] &&
+  ((rounds > 0 && threads > 0)) ||
+  die "-n, -s, -r and -t take whole numbers (got '$n', '$steps', '$rounds', '$threads')"
 for k in $aligns; do [[ $k =~ ^[0-9]+$ ]] || die "--aligns: '$k' is not a whole number"; done
 pin=()
 if [[ -n $cpu ]]; then
   [[ $cpu =~ ^[0-9]+$ ]] || die "--cpu takes a core number (got '$cpu')"
-  taskset -c "$cpu" true 2>/dev/null || die "--cpu $cpu: cannot run on that core (taskset)"
-  pin=(taskset -c "$cpu")
+  cores="$cpu-$((cpu + threads - 1))"
+  taskset -c "$cores" true 2>/dev/null || die "--cpu $cpu: cannot run on cores $cores (taskset)"
+  pin=(taskset -c "$cores")
 fi
 data="$data_dir/protocol_compacted_N${n}_seed1.data"
 [[ -f $data ]] || die "$data is missing: bench/run_protocol_benchmark.sh -n $n makes it"
@@ -78,7 +83,7 @@ declare -A runs med
 for ((r = 1; r <= rounds; ++r)); do
   for build in "${builds[@]}"; do
     line=$("${pin[@]}" "$work/build-$build/bench/flowarrest_bench" "$data" --steps "$steps" \
-      --stress-control --pressure 1e-4 --tau-ratio 0.351 --drag 0.01)
+      --stress-control --pressure 1e-4 --tau-ratio 0.351 --drag 0.01 --threads "$threads")
     ns=$(field "$line" ns_per_particle_step)
     [[ -n $ns ]] || die "unexpected flowarrest_bench output: $line"
     runs[$build]+="$ns "
