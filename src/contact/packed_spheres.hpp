@@ -3,7 +3,8 @@
 // image shifts as (x, y, z, 0); and the scatter's force and torque sums the same way. Packed once
 // per force evaluation (a pass over the particles), read some seven times per sphere. (The
 // gather loads velocities and spins as they are: packing them cost more than it saved.) Builds
-// without those stages leave it empty; the sums are the AVX-512 scatter's only.
+// without those stages leave it empty; the sums are the AVX-512 scatter's and the threaded add's
+// (contact/threaded_forces.hpp) only.
 #pragma once
 
 #include <array>
@@ -28,8 +29,9 @@ struct PackedSpheres {
   Array position;  // the fourth number is the radius
   // The scatter's sums, used for systems of up to packed_sums_max_particles spheres (`sums`
   // says whether they are in use). Measured on the development machine (Zen 5): 2 ns per
-  // particle-step faster than adding into the particles' forces at N = 1e4, but 10-15% slower at
-  // N = 1e5, where clearing and copying them runs out of the caches. The bound lies between.
+  // particle-step faster than adding into the particles' forces at N = 1e4 (on two threads 2.4%,
+  // docs/performance.md), but 10-15% slower at N = 1e5, where clearing and copying them runs out
+  // of the caches. The bound lies between.
   static constexpr std::size_t packed_sums_max_particles = 50000;
   bool sums = false;
   Array force, torque;  // the fourth number is unused
@@ -42,10 +44,9 @@ struct PackedSpheres {
   // the scalar one does not.
   bool positions = false;
 
-  // Packs the state and sets whether the sums are used (`use_sums`: whether the caller adds into
-  // them; the threaded loop does not).
-  void pack(const Particles& p, const std::array<Vec3, image_codes>& shifts, bool use_sums = true) {
-    prepare(p.size(), shifts, use_sums);
+  // Packs the state and sets whether the sums are used.
+  void pack(const Particles& p, const std::array<Vec3, image_codes>& shifts) {
+    prepare(p.size(), shifts);
     pack_spheres(p, 0, p.size());
   }
   // For an evaluation without packed positions or sums (few candidates, below).
@@ -61,13 +62,12 @@ struct PackedSpheres {
   // The same in two parts, so that threads can pack their own spheres: the sizes and shifts;
   // then the spheres [begin, end).
   void prepare([[maybe_unused]] std::size_t n,
-               [[maybe_unused]] const std::array<Vec3, image_codes>& shifts,
-               [[maybe_unused]] bool use_sums) {
+               [[maybe_unused]] const std::array<Vec3, image_codes>& shifts) {
 #if defined(FLOWARREST_AVX512_LANES) || defined(FLOWARREST_AVX2_LANES)
     positions = true;
     position.resize(n);
 #ifdef FLOWARREST_AVX512_LANES
-    sums = use_sums && n <= packed_sums_max_particles;
+    sums = n <= packed_sums_max_particles;
     // Zero when they are new; take_sums() clears them again after each use.
     if (sums) force.resize(n), torque.resize(n);
 #endif

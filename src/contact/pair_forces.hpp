@@ -178,8 +178,9 @@ struct AddOrKeep {
   ThreadedForces& threaded;
   int thread;
   Particles& p;
+  PackedSpheres& packed;
   std::vector<Vec3>& springs;
-  void results(const ContactBatch& b) const { threaded.add(thread, b, p, springs); }
+  void results(const ContactBatch& b) const { threaded.add(thread, b, p, packed, springs); }
 };
 
 }  // namespace detail
@@ -264,7 +265,7 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
     }
     finished.up_to(p.size());
   } else {
-    packed.prepare(p.size(), shifts, /*use_sums=*/false);
+    packed.prepare(p.size(), shifts);
     if (!packing) packed.leave_unpacked();
     const std::size_t chunks = chunk_count(p.size());
 #pragma omp parallel num_threads(threaded->threads())
@@ -272,12 +273,13 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
       // The team may be smaller than asked for; the work is shared out among those there are.
       const int team = omp_get_num_threads(), t = omp_get_thread_num();
       // Each thread packs and clears the chunks of spheres that it integrates (core/chunks.hpp),
-      // so that their cache lines stay in its core's caches.
+      // so that their cache lines stay in its core's caches. (Packed sums are zero already.)
       for (std::size_t c = first_chunk(chunks, team, t); c < first_chunk(chunks, team, t + 1);
            ++c) {
         const std::size_t begin = c * chunk_size;
         const std::size_t end = std::min(p.size(), begin + chunk_size);
         if (packing) packed.pack_spheres(p, begin, end);
+        if (packed.sums) continue;
         for (std::size_t i = begin; i < end; ++i) {
           p.force[i].setZero();
           p.torque[i].setZero();
@@ -285,13 +287,18 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
       }
 #pragma omp single
       threaded->prepare(candidates, p.size(), bounds, team);
-      const detail::AddOrKeep keep{*threaded, t, p, springs};
+      const detail::AddOrKeep keep{*threaded, t, p, packed, springs};
       for (std::size_t b = threaded->first_block(t); b < threaded->first_block(t + 1); ++b) {
         block_sums[b] = detail::block_forces(model, p, candidates, shifts, packed, bounds[b],
                                              bounds[b + 1], springs, update_history, dt,
                                              affine_gradient, block_contacts[b], keep);
       }
 #pragma omp barrier
+      // The results added at once are the first terms of their spheres' sums, the kept ones the
+      // rest.
+      const std::size_t own_begin = first_chunk(chunks, team, t) * chunk_size;
+      const std::size_t own_end = std::min(p.size(), first_chunk(chunks, team, t + 1) * chunk_size);
+      if (packed.sums) packed.take_sums(p, own_begin, own_end);
       threaded->add_kept(t, p);
       if (after_forces) {
         for (std::size_t c = first_chunk(chunks, team, t); c < first_chunk(chunks, team, t + 1);

@@ -48,7 +48,11 @@ void ThreadedForces::prepare(const CandidatePairs& candidates, std::size_t parti
 }
 
 void ThreadedForces::add(int t, const detail::ContactBatch& b, Particles& p,
+                         [[maybe_unused]] detail::PackedSpheres& packed,
                          std::vector<Vec3>& springs) {
+#ifdef FLOWARREST_AVX512_LANES
+  if (packed.sums) return add_packed(t, b, packed, springs);
+#endif
   for (std::size_t k = 0; k < b.size; ++k) {
     const Vec3 f(b.fx[k], b.fy[k], b.fz[k]);
     // The owner's results first, as the one-thread loop adds them (a sphere paired with its own
@@ -59,6 +63,50 @@ void ThreadedForces::add(int t, const detail::ContactBatch& b, Particles& p,
     springs[b.spring[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
   }
 }
+
+#ifdef FLOWARREST_AVX512_LANES
+FLOWARREST_AVX512_BEGIN
+void ThreadedForces::add_packed(int t, const detail::ContactBatch& b, detail::PackedSpheres& packed,
+                                std::vector<Vec3>& springs) {
+  double* const force = detail::PackedSpheres::numbers(packed.force);
+  double* const torque = detail::PackedSpheres::numbers(packed.torque);
+  double* const spring = springs.data()->data();
+  for (std::size_t k = 0; k < b.size; ++k) {
+    const std::uint32_t i = b.i[k], j = b.j[k];
+    // The same operations as the scalar add(): the force added to i and subtracted from j (the
+    // same IEEE operation as adding its negation), contact_torque()'s products rounded (the asm
+    // keeps them from being fused into the adds).
+    const __m256d f = _mm256_setr_pd(b.fx[k], b.fy[k], b.fz[k], 0.0);
+    const __m256d per_radius = _mm256_setr_pd(b.tx[k], b.ty[k], b.tz[k], 0.0);
+    __m256d ti = _mm256_mul_pd(_mm256_broadcast_sd(b.radius_i + k), per_radius);
+    __m256d tj = _mm256_mul_pd(_mm256_broadcast_sd(b.radius_j + k), per_radius);
+    asm("" : "+v"(ti), "+v"(tj));
+    if (at_once_[i] == t) {
+      double* const fi = force + 4 * std::size_t(i);
+      double* const ti_at = torque + 4 * std::size_t(i);
+      _mm256_store_pd(fi, _mm256_add_pd(_mm256_load_pd(fi), f));
+      _mm256_store_pd(ti_at, _mm256_add_pd(_mm256_load_pd(ti_at), ti));
+    } else {
+      const Vec3 torque_per_radius(b.tx[k], b.ty[k], b.tz[k]);
+      keep(t, i, Vec3(b.fx[k], b.fy[k], b.fz[k]), contact_torque(b.radius_i[k], torque_per_radius));
+    }
+    if (at_once_[j] == t) {
+      double* const fj = force + 4 * std::size_t(j);
+      double* const tj_at = torque + 4 * std::size_t(j);
+      _mm256_store_pd(fj, _mm256_sub_pd(_mm256_load_pd(fj), f));
+      _mm256_store_pd(tj_at, _mm256_add_pd(_mm256_load_pd(tj_at), tj));
+    } else {
+      const Vec3 torque_per_radius(b.tx[k], b.ty[k], b.tz[k]);
+      keep(t, j, -Vec3(b.fx[k], b.fy[k], b.fz[k]),
+           contact_torque(b.radius_j[k], torque_per_radius));
+    }
+    // Three numbers: the masked lane is not written, so the neighbouring spring stays as it is.
+    _mm256_mask_storeu_pd(spring + 3 * std::size_t(b.spring[k]), 0x7,
+                          _mm256_setr_pd(b.xix[k], b.xiy[k], b.xiz[k], 0.0));
+  }
+}
+FLOWARREST_AVX512_END
+#endif
 
 void ThreadedForces::add_kept(int t, Particles& p) {
   // In thread order: a sphere's results from an earlier thread are earlier terms of its sum.

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "contact/contact_batch.hpp"
+#include "contact/packed_spheres.hpp"
 #include "core/chunks.hpp"
 #include "core/types.hpp"
 #include "neighbor/candidate_pairs.hpp"
@@ -38,10 +39,13 @@ class ThreadedForces {
   // Thread t's blocks: [first_block(t), first_block(t + 1)).
   std::size_t first_block(int t) const { return first_block_[t]; }
 
-  // Thread t's batch: its results added at once where they may be, kept otherwise; the springs
-  // stored back (in candidate order, contact/contact_history.hpp).
-  void add(int t, const detail::ContactBatch& b, Particles& p, std::vector<Vec3>& springs);
-  // After every thread's blocks: thread t adds the kept results of the spheres it integrates.
+  // Thread t's batch: its results added at once where they may be (into the packed sums when
+  // they are in use, detail::PackedSpheres::sums, else into the particles' force and torque),
+  // kept otherwise; the springs stored back (in candidate order, contact/contact_history.hpp).
+  void add(int t, const detail::ContactBatch& b, Particles& p, detail::PackedSpheres& packed,
+           std::vector<Vec3>& springs);
+  // After every thread's blocks: thread t adds the kept results of the spheres it integrates
+  // (after it has taken their packed sums, when in use).
   void add_kept(int t, Particles& p);
 
  private:
@@ -55,9 +59,15 @@ class ThreadedForces {
       p.force[s] += force;
       p.torque[s] += torque;
     } else {
-      kept_[t][chunk_thread_[s / chunk_size]].push_back(Kept{s, force, torque});
+      keep(t, s, force, torque);
     }
   }
+  void keep(int t, std::uint32_t s, const Vec3& force, const Vec3& torque) {
+    kept_[t][chunk_thread_[s / chunk_size]].push_back(Kept{s, force, torque});
+  }
+  // add() with the sums at once added into the packed ones, one vector per sphere and sum.
+  void add_packed(int t, const detail::ContactBatch& b, detail::PackedSpheres& packed,
+                  std::vector<Vec3>& springs);
 
   int threads_;
   int team_ = 0;
