@@ -10,7 +10,10 @@
 # and "speedup_vs_lammps_serial_protocol_dilute N=...: Y". See docs/performance.md.
 # --cpu C runs the one-thread flowarrest runs and LAMMPS serial on core C (taskset), so that both
 # programs are timed on the same core: a virtual machine's cores need not be equally fast
-# (bench/thread_costs.cpp measures them).
+# (bench/thread_costs.cpp measures them). When several threads are timed, the costs of sharing
+# work between the cores (flowarrest_thread_costs: the cache line's round trip between them, which
+# moves two-thread figures by up to a quarter on a virtual machine, and each core's speed) are
+# printed before and after the runs, so that the figures come with the machine they were taken on.
 # Usage: bench/run_protocol_benchmark.sh [-n N] [-s STEPS] [-r REPEATS] [-t "1 2"] [--cpu C]
 #                                        [--no-build]
 set -euo pipefail
@@ -29,7 +32,7 @@ while [[ $# -gt 0 ]]; do
     -t) thread_list=$2; shift 2 ;;
     --cpu) cpu=$2; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done
@@ -43,10 +46,21 @@ if [[ -n $cpu ]]; then
   pin=(taskset -c "$cpu")
 fi
 if ((build)); then
-  cmake --build "$build_dir" -j2 --target flowarrest flowarrest_bench >/dev/null
+  cmake --build "$build_dir" -j2 --target flowarrest flowarrest_bench flowarrest_thread_costs \
+    >/dev/null
 fi
 fa="$build_dir/app/flowarrest"
 fa_bench="$build_dir/bench/flowarrest_bench"
+several=0
+for t in $thread_list; do ((t > 1)) && several=1; done
+# The machine's costs of sharing work (a line of key=value fields), when threads share a run and
+# the machine has two cores.
+machine() {
+  ((several)) || return 0
+  if [[ -x $build_dir/bench/flowarrest_thread_costs ]] && (($(nproc) >= 2)); then
+    echo "machine $1: $("$build_dir/bench/flowarrest_thread_costs")"
+  fi
+}
 p_a=1e-4 tau_ratio=0.351
 mkdir -p "$data_dir"
 logs=$(mktemp -d "$data_dir/protocol.XXXXXX")
@@ -93,6 +107,7 @@ median() { printf '%s\n' "$@" | sort -g | awk '{ v[NR] = $1 } END { if (NR % 2) 
 ns() { awk -v s="$1" -v n="$n" -v k="$steps" 'BEGIN { printf "%.2f", 1e9 * s / (n * k) }'; }
 
 declare -A result
+machine before
 for phase in dense dilute; do
   data=$dense pxy=$(awk -v p="$p_a" -v r="$tau_ratio" 'BEGIN { printf "%.10g", -p * r }')
   [[ $phase == dilute ]] && data=$gas
@@ -112,7 +127,7 @@ for phase in dense dilute; do
     loop=$(sed -n 's/^Loop time of \([0-9.eE+-]*\) on .*/\1/p' "$logs/lmp.log" | tail -n 1)
     [[ -n $loop ]] || die "no 'Loop time' in the LAMMPS log"
     lmp_s+=("$loop")
-    log "$phase repeat $r: LAMMPS $loop s; flowarrest $(for t in $thread_list; do echo -n "${t}T $(echo ${fa_s[$t]} | awk '{print $NF}') s "; done)"
+    log "$phase repeat $r: LAMMPS $loop s; flowarrest $(for t in $thread_list; do echo -n "${t}T $(echo "${fa_s[$t]}" | awk '{print $NF}') s "; done)"
   done
   lmp_median=$(median "${lmp_s[@]}")
   echo "N=$n $phase phase, $steps steps, median of $repeats: LAMMPS serial $(ns "$lmp_median") ns per particle-step"
@@ -128,6 +143,7 @@ for phase in dense dilute; do
   echo "N=$n $phase phase: one measurement costs $(median "${measure_steps[@]}") steps" \
     "(flowarrest ${thread_list%% *} thread(s), median of $repeats)"
 done
+machine after
 first=${thread_list%% *}
 echo "speedup_vs_lammps_serial_protocol_dilute N=$n: ${result[dilute,$first]}"
 echo "speedup_vs_lammps_serial_protocol N=$n: ${result[dense,$first]}"
