@@ -61,6 +61,11 @@ inline void untranspose_8x4(const Lanes4& lanes, __m256d (&r)[8]) {
   r[5] = _mm512_castpd512_pd256(r57), r[7] = _mm512_extractf64x4_pd(r57, 1);
 }
 
+// -v, exactly (the sign bits flipped).
+inline __m256d negated(__m256d v) {
+  return _mm256_xor_pd(v, _mm256_set1_pd(-0.0));
+}
+
 FLOWARREST_AVX512_END
 
 }  // namespace flowarrest::detail

@@ -34,10 +34,17 @@ struct PackedSpheres {
   // of the caches. The bound lies between.
   static constexpr std::size_t packed_sums_max_particles = 50000;
   bool sums = false;
-  Array force, torque;  // the fourth number is unused
-  // The numbers of an array, four per particle.
+  // A sphere's force and torque sums in one 64-byte record, (Fx, Fy, Fz, 0, Tx, Ty, Tz, 0), so
+  // that a pair adds into each of its spheres with one 512-bit load, add and store (two 256-bit
+  // ones for the force and the torque cost some 8% of a step more at N = 10^4,
+  // docs/performance.md).
+  struct alignas(64) Sums {
+    double v[8];
+  };
+  std::vector<Sums> force_torque;
+  // The numbers of an array, four per particle (eight for the sums).
   static const double* numbers(const Array& a) { return a.data()->v; }
-  static double* numbers(Array& a) { return a.data()->v; }
+  static double* numbers(std::vector<Sums>& a) { return a.data()->v; }
   alignas(32) double shift[4 * image_codes];
 
   // Whether the positions are packed for this evaluation: the vectorised selection reads them,
@@ -69,7 +76,7 @@ struct PackedSpheres {
 #ifdef FLOWARREST_AVX512_LANES
     sums = n <= packed_sums_max_particles;
     // Zero when they are new; take_sums() clears them again after each use.
-    if (sums) force.resize(n), torque.resize(n);
+    if (sums) force_torque.resize(n);
 #endif
     for (int c = 0; c < image_codes; ++c) {
       shift[4 * c] = shifts[c].x(), shift[4 * c + 1] = shifts[c].y();
@@ -93,9 +100,10 @@ struct PackedSpheres {
   // Of the spheres [begin, end): the force loop takes each chunk's sums as soon as they are final.
   void take_sums(Particles& p, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
-      p.force[i] = Vec3(force[i].v[0], force[i].v[1], force[i].v[2]);
-      p.torque[i] = Vec3(torque[i].v[0], torque[i].v[1], torque[i].v[2]);
-      force[i] = Quad{}, torque[i] = Quad{};
+      const double* const s = force_torque[i].v;
+      p.force[i] = Vec3(s[0], s[1], s[2]);
+      p.torque[i] = Vec3(s[4], s[5], s[6]);
+      force_torque[i] = Sums{};
     }
   }
 };

@@ -38,22 +38,21 @@ inline void scatter_results_scalar(const ContactBatch& b, Particles& p,
 FLOWARREST_AVX512_BEGIN
 inline void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
                                    std::vector<Vec3>& springs) {
-  double* const force = PackedSpheres::numbers(packed.force);
-  double* const torque = PackedSpheres::numbers(packed.torque);
+  double* const sums = PackedSpheres::numbers(packed.force_torque);
   double* const spring = springs.data()->data();
   auto add_pair = [&](std::size_t k, __m256d f, __m256d t, __m256d xi) {
     // contact_torque(): the products rounded (the asm keeps them from being fused into the adds).
     __m256d ti = _mm256_mul_pd(_mm256_broadcast_sd(b.radius_i + k), t);
     __m256d tj = _mm256_mul_pd(_mm256_broadcast_sd(b.radius_j + k), t);
     asm("" : "+v"(ti), "+v"(tj));
-    double* const fi = force + 4 * std::size_t(b.i[k]);
-    double* const fj = force + 4 * std::size_t(b.j[k]);
-    _mm256_store_pd(fi, _mm256_add_pd(_mm256_load_pd(fi), f));
-    _mm256_store_pd(fj, _mm256_sub_pd(_mm256_load_pd(fj), f));
-    double* const ti_at = torque + 4 * std::size_t(b.i[k]);
-    double* const tj_at = torque + 4 * std::size_t(b.j[k]);
-    _mm256_store_pd(ti_at, _mm256_add_pd(_mm256_load_pd(ti_at), ti));
-    _mm256_store_pd(tj_at, _mm256_add_pd(_mm256_load_pd(tj_at), tj));
+    // (F, T_i) added to i, (-F, T_j) to j: adding the negated force is the same IEEE operation
+    // as subtracting it.
+    const __m512d to_i = _mm512_insertf64x4(_mm512_castpd256_pd512(f), ti, 1);
+    const __m512d to_j = _mm512_insertf64x4(_mm512_castpd256_pd512(negated(f)), tj, 1);
+    double* const at_i = sums + 8 * std::size_t(b.i[k]);
+    double* const at_j = sums + 8 * std::size_t(b.j[k]);
+    _mm512_store_pd(at_i, _mm512_add_pd(_mm512_load_pd(at_i), to_i));
+    _mm512_store_pd(at_j, _mm512_add_pd(_mm512_load_pd(at_j), to_j));
     // Three numbers: the masked lane is not written, so the neighbouring spring stays as it is.
     _mm256_mask_storeu_pd(spring + 3 * std::size_t(b.spring[k]), 0x7, xi);
   };

@@ -68,8 +68,7 @@ void ThreadedForces::add(int t, const detail::ContactBatch& b, Particles& p,
 FLOWARREST_AVX512_BEGIN
 void ThreadedForces::add_packed(int t, const detail::ContactBatch& b, detail::PackedSpheres& packed,
                                 std::vector<Vec3>& springs) {
-  double* const force = detail::PackedSpheres::numbers(packed.force);
-  double* const torque = detail::PackedSpheres::numbers(packed.torque);
+  double* const sums = detail::PackedSpheres::numbers(packed.force_torque);
   double* const spring = springs.data()->data();
   for (std::size_t k = 0; k < b.size; ++k) {
     const std::uint32_t i = b.i[k], j = b.j[k];
@@ -83,19 +82,18 @@ void ThreadedForces::add_packed(int t, const detail::ContactBatch& b, detail::Pa
     __m256d tj = _mm256_mul_pd(_mm256_broadcast_sd(b.radius_j + k), per_radius);
     asm("" : "+v"(ti), "+v"(tj));
     if (at_once_[i] == t) {
-      double* const fi = force + 4 * std::size_t(i);
-      double* const ti_at = torque + 4 * std::size_t(i);
-      _mm256_store_pd(fi, _mm256_add_pd(_mm256_load_pd(fi), f));
-      _mm256_store_pd(ti_at, _mm256_add_pd(_mm256_load_pd(ti_at), ti));
+      double* const at_i = sums + 8 * std::size_t(i);
+      _mm512_store_pd(at_i, _mm512_add_pd(_mm512_load_pd(at_i),
+                                          _mm512_insertf64x4(_mm512_castpd256_pd512(f), ti, 1)));
     } else {
       const Vec3 torque_per_radius(b.tx[k], b.ty[k], b.tz[k]);
       keep(t, i, Vec3(b.fx[k], b.fy[k], b.fz[k]), contact_torque(b.radius_i[k], torque_per_radius));
     }
     if (at_once_[j] == t) {
-      double* const fj = force + 4 * std::size_t(j);
-      double* const tj_at = torque + 4 * std::size_t(j);
-      _mm256_store_pd(fj, _mm256_sub_pd(_mm256_load_pd(fj), f));
-      _mm256_store_pd(tj_at, _mm256_add_pd(_mm256_load_pd(tj_at), tj));
+      double* const at_j = sums + 8 * std::size_t(j);
+      _mm512_store_pd(at_j, _mm512_add_pd(_mm512_load_pd(at_j),
+                                          _mm512_insertf64x4(
+                                              _mm512_castpd256_pd512(detail::negated(f)), tj, 1)));
     } else {
       const Vec3 torque_per_radius(b.tx[k], b.ty[k], b.tz[k]);
       keep(t, j, -Vec3(b.fx[k], b.fy[k], b.fz[k]),
