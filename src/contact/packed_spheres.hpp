@@ -1,6 +1,7 @@
 // The particles' state that the force loop's vectorised selection loads, packed four numbers per
 // particle so that one 256-bit load brings what a pair needs of a sphere: (x, y, z, R), and the
-// image shifts as (x, y, z, 0); and the scatter's force and torque sums the same way. Packed once
+// image shifts as (x, y, z, 0); and the scatter's force and torque sums, eight numbers per sphere
+// (contact/scatter_results.hpp). Packed once
 // per force evaluation (a pass over the particles), read some seven times per sphere. (The
 // gather loads velocities and spins as they are: packing them cost more than it saved.) Builds
 // without those stages leave it empty; the sums are the AVX-512 scatter's and the threaded add's

@@ -3,10 +3,10 @@
 //
 // Two versions with the same results, bit for bit (tests/unit/pair_forces_test.cpp): scalar,
 // into the particles' force and torque; and AVX-512 (when the compiler targets it and the system
-// is small enough, see PackedSpheres::sums), into the packed four-number accumulators of
-// contact/packed_spheres.hpp, one 256-bit load, add and store per sphere and vector, the lanes
-// turned back into per-pair records eight at a time. The sums are the same additions in the same
-// order either way.
+// is small enough, see PackedSpheres::sums), into the packed sums of contact/packed_spheres.hpp
+// (a sphere's force and torque in one 64-byte record), one 512-bit load, add and store per sphere
+// and pair, the lanes turned back into per-pair records eight at a time. The sums are the same
+// additions in the same order either way.
 #pragma once
 
 #include <cstddef>
