@@ -66,6 +66,13 @@ inline __m256d negated(__m256d v) {
   return _mm256_xor_pd(v, _mm256_set1_pd(-0.0));
 }
 
+// Adds (force, torque), four numbers each, into the eight-number record at `sums` (64-byte
+// aligned; a sphere's packed sums, contact/packed_spheres.hpp): one load, add and store.
+[[gnu::always_inline]] inline void add_to_sums(double* sums, __m256d force, __m256d torque) {
+  const __m512d record = _mm512_insertf64x4(_mm512_castpd256_pd512(force), torque, 1);
+  _mm512_store_pd(sums, _mm512_add_pd(_mm512_load_pd(sums), record));
+}
+
 FLOWARREST_AVX512_END
 
 }  // namespace flowarrest::detail

@@ -1,9 +1,8 @@
 // The particles' state that the force loop's vectorised selection loads, packed four numbers per
 // particle so that one 256-bit load brings what a pair needs of a sphere: (x, y, z, R), and the
-// image shifts as (x, y, z, 0); and the scatter's force and torque sums, eight numbers per sphere
-// (contact/scatter_results.hpp). Packed once
-// per force evaluation (a pass over the particles), read some seven times per sphere. (The
-// gather loads velocities and spins as they are: packing them cost more than it saved.) Builds
+// image shifts as (x, y, z, 0); and the scatter's force and torque sums, eight numbers per sphere.
+// Packed once per force evaluation (a pass over the particles), read some seven times per sphere.
+// (The gather loads velocities and spins as they are: packing them cost more than it saved.) Builds
 // without those stages leave it empty; the sums are the AVX-512 scatter's and the threaded add's
 // (contact/threaded_forces.hpp) only.
 #pragma once
@@ -36,9 +35,9 @@ struct PackedSpheres {
   static constexpr std::size_t packed_sums_max_particles = 50000;
   bool sums = false;
   // A sphere's force and torque sums in one 64-byte record, (Fx, Fy, Fz, 0, Tx, Ty, Tz, 0), so
-  // that a pair adds into each of its spheres with one 512-bit load, add and store (two 256-bit
-  // ones for the force and the torque cost some 8% of a step more at N = 10^4,
-  // docs/performance.md).
+  // that a pair adds into each of its spheres with one 512-bit load, add and store
+  // (detail::add_to_sums(); two 256-bit ones, for the force and the torque, cost 3% of a step
+  // more at N = 10^4, docs/performance.md).
   struct alignas(64) Sums {
     double v[8];
   };

@@ -47,12 +47,8 @@ inline void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
     asm("" : "+v"(ti), "+v"(tj));
     // (F, T_i) added to i, (-F, T_j) to j: adding the negated force is the same IEEE operation
     // as subtracting it.
-    const __m512d to_i = _mm512_insertf64x4(_mm512_castpd256_pd512(f), ti, 1);
-    const __m512d to_j = _mm512_insertf64x4(_mm512_castpd256_pd512(negated(f)), tj, 1);
-    double* const at_i = sums + 8 * std::size_t(b.i[k]);
-    double* const at_j = sums + 8 * std::size_t(b.j[k]);
-    _mm512_store_pd(at_i, _mm512_add_pd(_mm512_load_pd(at_i), to_i));
-    _mm512_store_pd(at_j, _mm512_add_pd(_mm512_load_pd(at_j), to_j));
+    add_to_sums(sums + 8 * std::size_t(b.i[k]), f, ti);
+    add_to_sums(sums + 8 * std::size_t(b.j[k]), negated(f), tj);
     // Three numbers: the masked lane is not written, so the neighbouring spring stays as it is.
     _mm256_mask_storeu_pd(spring + 3 * std::size_t(b.spring[k]), 0x7, xi);
   };

@@ -82,18 +82,13 @@ void ThreadedForces::add_packed(int t, const detail::ContactBatch& b, detail::Pa
     __m256d tj = _mm256_mul_pd(_mm256_broadcast_sd(b.radius_j + k), per_radius);
     asm("" : "+v"(ti), "+v"(tj));
     if (at_once_[i] == t) {
-      double* const at_i = sums + 8 * std::size_t(i);
-      _mm512_store_pd(at_i, _mm512_add_pd(_mm512_load_pd(at_i),
-                                          _mm512_insertf64x4(_mm512_castpd256_pd512(f), ti, 1)));
+      detail::add_to_sums(sums + 8 * std::size_t(i), f, ti);
     } else {
       const Vec3 torque_per_radius(b.tx[k], b.ty[k], b.tz[k]);
       keep(t, i, Vec3(b.fx[k], b.fy[k], b.fz[k]), contact_torque(b.radius_i[k], torque_per_radius));
     }
     if (at_once_[j] == t) {
-      double* const at_j = sums + 8 * std::size_t(j);
-      _mm512_store_pd(at_j, _mm512_add_pd(_mm512_load_pd(at_j),
-                                          _mm512_insertf64x4(
-                                              _mm512_castpd256_pd512(detail::negated(f)), tj, 1)));
+      detail::add_to_sums(sums + 8 * std::size_t(j), detail::negated(f), tj);
     } else {
       const Vec3 torque_per_radius(b.tx[k], b.ty[k], b.tz[k]);
       keep(t, j, -Vec3(b.fx[k], b.fy[k], b.fz[k]),
