@@ -74,8 +74,9 @@ void ThreadedForces::add_packed(int t, const detail::ContactBatch& b, detail::Pa
     const std::uint32_t i = b.i[k], j = b.j[k];
     // The same operations as the scalar add(): the force added to i and subtracted from j (the
     // same IEEE operation as adding its negation), contact_torque()'s products rounded (the asm
-    // keeps them from being fused into the adds). The two spheres are written out: one helper for
-    // both (the force on j sign-flipped) gave the same numbers 5% slower (docs/performance.md).
+    // keeps them from being fused into the adds). Each sphere's add-or-keep is written out: one
+    // helper for both (called with the force sign-flipped for j) gave the same numbers 5% slower
+    // (docs/performance.md).
     const __m256d f = _mm256_setr_pd(b.fx[k], b.fy[k], b.fz[k], 0.0);
     const __m256d per_radius = _mm256_setr_pd(b.tx[k], b.ty[k], b.tz[k], 0.0);
     __m256d ti = _mm256_mul_pd(_mm256_broadcast_sd(b.radius_i + k), per_radius);

@@ -65,7 +65,7 @@ class ThreadedForces {
   void keep(int t, std::uint32_t s, const Vec3& force, const Vec3& torque) {
     kept_[t][chunk_thread_[s / chunk_size]].push_back(Kept{s, force, torque});
   }
-  // add() with the sums at once added into the packed ones, one vector per sphere and sum.
+  // add() with the results at once added into the packed sums, one 512-bit add per sphere.
   void add_packed(int t, const detail::ContactBatch& b, detail::PackedSpheres& packed,
                   std::vector<Vec3>& springs);
 
