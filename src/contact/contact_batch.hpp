@@ -37,7 +37,8 @@ struct ContactBatch {
   alignas(64) double tx[stride], ty[stride], tz[stride];
   alignas(64) double energy[stride];
   // The candidates tested by the last selection call that do not touch (their springs are
-  // erased), and how many.
+  // erased), and how many: recorded by the scalar and AVX2 selections; the AVX-512 one erases
+  // the springs as it tests and records none.
   alignas(64) std::uint32_t apart[stride];
   std::size_t apart_size = 0;
 };

@@ -9,7 +9,8 @@
 // - AVX-512, when the compiler targets it (the default build targets the build machine):
 //   eight candidates at a time, each sphere's (x, y, z, R) in one load, the touching lanes
 //   stored with compress, one store per field for eight candidates where the scalar loop stores
-//   every field of every candidate. (Gathering the coordinates instead was slower.)
+//   every field of every candidate, and the springs of the others zeroed by masked stores where
+//   they lie (in candidate order). (Gathering the coordinates instead was slower.)
 // - AVX2 (with FMA, without AVX-512): the same four candidates at a time, the kept lanes moved to
 //   the front by a looked-up permutation (contact/avx2_lanes.hpp).
 #pragma once
@@ -59,6 +60,24 @@ inline void select_touching_scalar(const Particles& p, const CandidatePairs& can
 
 #ifdef FLOWARREST_AVX512_LANES
 FLOWARREST_AVX512_BEGIN
+// Sets to zero the springs of the lanes in `apart` among eight candidates whose springs (three
+// numbers each, in candidate order) start at `springs`: three masked stores of 24 numbers, lane l
+// owning numbers 3l to 3l + 2. (Recording the lanes and erasing them after the selection, as the
+// scalar version does, cost a compressed store per eight candidates and a loop of dependent
+// stores.)
+[[gnu::always_inline]] inline void erase_springs(double* springs, __mmask8 apart) {
+  // Each bit of `apart` spread to three: bit l to bits 3l, 3l + 1 and 3l + 2.
+  std::uint32_t spread = apart;
+  spread = (spread | spread << 8) & 0x00F00Fu;
+  spread = (spread | spread << 4) & 0x0C30C3u;
+  spread = (spread | spread << 2) & 0x249249u;
+  spread *= 7u;
+  const __m512d zero = _mm512_setzero_pd();
+  _mm512_mask_storeu_pd(springs, static_cast<__mmask8>(spread), zero);
+  _mm512_mask_storeu_pd(springs + 8, static_cast<__mmask8>(spread >> 8), zero);
+  _mm512_mask_storeu_pd(springs + 16, static_cast<__mmask8>(spread >> 16), zero);
+}
+
 inline void select_touching_avx512(const Particles& p, const CandidatePairs& candidates,
                                    const std::array<Vec3, image_codes>& shifts,
                                    const PackedSpheres& packed, std::size_t start, std::size_t end,
@@ -67,8 +86,9 @@ inline void select_touching_avx512(const Particles& p, const CandidatePairs& can
   const std::uint32_t* const owner = candidates.owner.data();
   const std::uint32_t* const partner = candidates.partner.data();
   const std::uint32_t* const image = candidates.image.data();
+  double* const spring = springs.data()->data();
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  std::size_t k = b.size, apart = 0;
+  std::size_t k = b.size;
   std::size_t c = start;
   for (; c + 8 <= end; c += 8) {
     // Record l: (r_i - r_j - shift, R_i + R_j) of candidate c + l, in the scalar version's order
@@ -99,8 +119,7 @@ inline void select_touching_avx512(const Particles& p, const CandidatePairs& can
     const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(c)), lane);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.spring + k),
                         _mm256_maskz_compress_epi32(touching, index));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.apart + apart),
-                        _mm256_maskz_compress_epi32(not_touching, index));
+    erase_springs(spring + 3 * c, not_touching);
     keep(b.m_eff + k, _mm512_loadu_pd(candidates.reduced_mass.data() + c));
     keep(b.rx + k, r.a), keep(b.ry + k, r.b), keep(b.rz + k, r.c);
     // contact_normal(), lane by lane.
@@ -109,13 +128,11 @@ inline void select_touching_avx512(const Particles& p, const CandidatePairs& can
     keep(b.r + k, distance), keep(b.nx + k, _mm512_mul_pd(r.a, inverse));
     keep(b.ny + k, _mm512_mul_pd(r.b, inverse)), keep(b.nz + k, _mm512_mul_pd(r.c, inverse));
     k += static_cast<std::size_t>(__builtin_popcount(touching));
-    apart += static_cast<std::size_t>(__builtin_popcount(not_touching));
   }
   b.size = k;
-  b.apart_size = apart;
-  for (std::size_t a = 0; a < apart; ++a) springs[b.apart[a]].setZero();
+  b.apart_size = 0;
   // The last few candidates one at a time.
-  if (c < end) select_touching_scalar(p, candidates, shifts, c, end, springs, b, apart);
+  if (c < end) select_touching_scalar(p, candidates, shifts, c, end, springs, b);
 }
 FLOWARREST_AVX512_END
 #endif

@@ -332,7 +332,6 @@ void expect_stages_equal_the_scalar_ones(std::uint64_t seed, Select select, Gath
     detail::select_touching_scalar(p, candidates, shifts, next, end, scalar_springs, *scalar);
     select(p, candidates, shifts, packed, next, end, vectorised_springs, *vectorised);
     ASSERT_EQ(scalar->size, vectorised->size) << "candidates " << next << " to " << end;
-    ASSERT_EQ(scalar->apart_size, vectorised->apart_size) << "candidates " << next;
     for (std::size_t k = size; k < scalar->size; ++k) {
       for (auto [a, b] : {std::pair{scalar->i, vectorised->i},
                           {scalar->j, vectorised->j},
@@ -350,8 +349,11 @@ void expect_stages_equal_the_scalar_ones(std::uint64_t seed, Select select, Gath
         ASSERT_EQ(a[k], b[k]) << "lane " << k;
       }
     }
-    for (std::size_t a = 0; a < scalar->apart_size; ++a) {
-      ASSERT_EQ(scalar->apart[a], vectorised->apart[a]);
+    // The springs of the candidates that do not touch erased, the others as they were.
+    for (std::size_t c = next; c < end; ++c) {
+      for (int d = 0; d < 3; ++d) {
+        ASSERT_EQ(scalar_springs[c][d], vectorised_springs[c][d]) << "candidate " << c;
+      }
     }
     detail::gather_inputs_scalar(*scalar, p, scalar_springs, nullptr);
     gather(*vectorised, p, vectorised_springs);
