@@ -98,30 +98,6 @@ struct PackedSpheres {
   // evaluation while their cache lines are at hand (a pass of their own, after the loop had
   // moved them out of the first-level cache, cost some 2% of a step at N = 10^4).
   // Of the spheres [begin, end): the force loop takes each chunk's sums as soon as they are final.
-#ifdef FLOWARREST_AVX512_LANES
-  FLOWARREST_AVX512_BEGIN
-  void take_sums(Particles& p, std::size_t begin, std::size_t end) {
-    if (begin == end) return;
-    // A sphere's force and torque each written with one 256-bit store, whose fourth number (the
-    // next sphere's first) the next sphere's store overwrites; the last sphere's stores masked to
-    // three numbers, so that nothing past `end` is written. (Three-number copies took two loads
-    // and two stores each.)
-    double* const force = p.force.data()->data();
-    double* const torque = p.torque.data()->data();
-    std::size_t i = begin;
-    for (; i + 1 < end; ++i) {
-      const __m512d record = _mm512_load_pd(force_torque[i].v);
-      _mm256_storeu_pd(force + 3 * i, _mm512_castpd512_pd256(record));
-      _mm256_storeu_pd(torque + 3 * i, _mm512_extractf64x4_pd(record, 1));
-      _mm512_store_pd(force_torque[i].v, _mm512_setzero_pd());
-    }
-    const __m512d record = _mm512_load_pd(force_torque[i].v);
-    _mm256_mask_storeu_pd(force + 3 * i, 0x7, _mm512_castpd512_pd256(record));
-    _mm256_mask_storeu_pd(torque + 3 * i, 0x7, _mm512_extractf64x4_pd(record, 1));
-    _mm512_store_pd(force_torque[i].v, _mm512_setzero_pd());
-  }
-  FLOWARREST_AVX512_END
-#else
   void take_sums(Particles& p, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const double* const s = force_torque[i].v;
@@ -130,7 +106,6 @@ struct PackedSpheres {
       force_torque[i] = Sums{};
     }
   }
-#endif
 };
 
 }  // namespace flowarrest::detail
