@@ -17,7 +17,6 @@
 
 #include <array>
 #include <cstddef>
-#include <type_traits>
 #include <vector>
 
 #include "contact/avx2_lanes.hpp"
@@ -79,61 +78,49 @@ FLOWARREST_AVX512_BEGIN
   _mm512_mask_storeu_pd(springs + 16, static_cast<__mmask8>(spread >> 16), zero);
 }
 
-// The particles and shifts are the scalar version's arguments: the packed numbers hold both.
-inline void select_touching_avx512(const Particles& /*p*/, const CandidatePairs& candidates,
-                                   const std::array<Vec3, image_codes>& /*shifts*/,
+inline void select_touching_avx512(const Particles& p, const CandidatePairs& candidates,
+                                   const std::array<Vec3, image_codes>& shifts,
                                    const PackedSpheres& packed, std::size_t start, std::size_t end,
                                    std::vector<Vec3>& springs, ContactBatch& b) {
   const double* const xyzr = PackedSpheres::numbers(packed.position);
   const std::uint32_t* const owner = candidates.owner.data();
   const std::uint32_t* const partner = candidates.partner.data();
   const std::uint32_t* const image = candidates.image.data();
-  const double* const reduced_mass = candidates.reduced_mass.data();
   double* const spring = springs.data()->data();
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   std::size_t k = b.size;
-  // The candidates [c, c + n), n <= 8. With n < 8 (Tail) the missing lanes repeat candidate c's
-  // spheres and are left out of both masks, so that nothing past `end` is read or written. (The
-  // last few candidates taken one at a time, as the scalar version does, were some 4% of the
-  // candidates, the batches being filled by repeated calls, and a fifth of the selection's time.)
-  auto eight = [&](std::size_t c, std::size_t n, auto tail) {
-    constexpr bool Tail = decltype(tail)::value;
-    const __mmask8 valid = Tail ? static_cast<__mmask8>((1u << n) - 1) : 0xFF;
+  std::size_t c = start;
+  for (; c + 8 <= end; c += 8) {
     // Record l: (r_i - r_j - shift, R_i + R_j) of candidate c + l, in the scalar version's order
     // of operations.
     __m256d record[8];
-    for (std::size_t l = 0; l < 8; ++l) {
-      const std::size_t at = c + (!Tail || l < n ? l : 0);
-      const __m256d ri = _mm256_load_pd(xyzr + 4 * std::size_t(owner[at]));
-      const __m256d rj = _mm256_load_pd(xyzr + 4 * std::size_t(partner[at]));
-      const __m256d shift = _mm256_load_pd(packed.shift + 4 * image[at]);
+    for (int l = 0; l < 8; ++l) {
+      const __m256d ri = _mm256_load_pd(xyzr + 4 * std::size_t(owner[c + l]));
+      const __m256d rj = _mm256_load_pd(xyzr + 4 * std::size_t(partner[c + l]));
+      const __m256d shift = _mm256_load_pd(packed.shift + 4 * image[c + l]);
       record[l] = _mm256_sub_pd(_mm256_mask_add_pd(_mm256_sub_pd(ri, rj), 0x8, ri, rj), shift);
     }
     const Lanes4 r = transpose_8x4(record);  // r.d: contact distance R_i + R_j
     // squared_length() (contact/contact_geometry.hpp), lane by lane.
     const __m512d r_sq =
         _mm512_fmadd_pd(r.a, r.a, _mm512_fmadd_pd(r.c, r.c, _mm512_mul_pd(r.b, r.b)));
-    const __mmask8 touching =
-        _mm512_mask_cmp_pd_mask(valid, r_sq, _mm512_mul_pd(r.d, r.d), _CMP_LT_OQ);
-    const __mmask8 not_touching = static_cast<__mmask8>(~touching & valid);
-    auto keep_indices = [&](std::uint32_t* lanes, const std::uint32_t* from) {
-      const __m256i v = Tail ? _mm256_maskz_loadu_epi32(valid, from + c)
-                             : _mm256_loadu_si256(reinterpret_cast<const __m256i*>(from + c));
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes),
-                          _mm256_maskz_compress_epi32(touching, v));
+    const __mmask8 touching = _mm512_cmp_pd_mask(r_sq, _mm512_mul_pd(r.d, r.d), _CMP_LT_OQ);
+    const __mmask8 not_touching = static_cast<__mmask8>(~touching);
+    auto keep_indices = [c](std::uint32_t* lanes, const std::uint32_t* from, __mmask8 mask) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(from + c));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes), _mm256_maskz_compress_epi32(mask, v));
     };
     auto keep = [touching](double* lanes, __m512d v) {
       _mm512_storeu_pd(lanes, _mm512_maskz_compress_pd(touching, v));
     };
-    keep_indices(b.i + k, owner);
-    keep_indices(b.j + k, partner);
+    keep_indices(b.i + k, owner, touching);
+    keep_indices(b.j + k, partner, touching);
     // The candidates' own indices: their springs' places.
     const __m256i index = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(c)), lane);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(b.spring + k),
                         _mm256_maskz_compress_epi32(touching, index));
     erase_springs(spring + 3 * c, not_touching);
-    keep(b.m_eff + k,
-         Tail ? _mm512_maskz_loadu_pd(valid, reduced_mass + c) : _mm512_loadu_pd(reduced_mass + c));
+    keep(b.m_eff + k, _mm512_loadu_pd(candidates.reduced_mass.data() + c));
     keep(b.rx + k, r.a), keep(b.ry + k, r.b), keep(b.rz + k, r.c);
     // contact_normal(), lane by lane.
     const __m512d distance = _mm512_sqrt_pd(r_sq);
@@ -141,12 +128,11 @@ inline void select_touching_avx512(const Particles& /*p*/, const CandidatePairs&
     keep(b.r + k, distance), keep(b.nx + k, _mm512_mul_pd(r.a, inverse));
     keep(b.ny + k, _mm512_mul_pd(r.b, inverse)), keep(b.nz + k, _mm512_mul_pd(r.c, inverse));
     k += static_cast<std::size_t>(__builtin_popcount(touching));
-  };
-  std::size_t c = start;
-  for (; c + 8 <= end; c += 8) eight(c, 8, std::false_type{});
-  if (c < end) eight(c, end - c, std::true_type{});
+  }
   b.size = k;
   b.apart_size = 0;
+  // The last few candidates one at a time.
+  if (c < end) select_touching_scalar(p, candidates, shifts, c, end, springs, b);
 }
 FLOWARREST_AVX512_END
 #endif
