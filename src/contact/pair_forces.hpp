@@ -101,9 +101,8 @@ void evaluate_batch(const Model& model, ContactBatch& b, const Particles& p,
 // virial and energy are summed on their own before the blocks' sums are added in block order, so
 // that the sums do not depend on the number of threads. A list of up to one_block_slots pairs is
 // one block, so that the systems of the paper's ensembles (N = 1000) sum as the loop before
-// threads did; a longer one is cut into blocks of block_slots and at every chunk's first row
-// (find_block_bounds(); N = 10^4: some 30 blocks), after each of which the loop hands on the
-// chunks that have become final (FinishedChunks).
+// threads did; a longer one is cut into blocks of block_slots, small enough that the threads'
+// shares of the blocks are even (N = 10^4: some 25 blocks).
 inline constexpr std::size_t one_block_slots = 8192;
 inline constexpr std::size_t block_slots = 2048;
 inline std::size_t slots_per_block(std::size_t pairs) {
@@ -144,85 +143,45 @@ BatchSums block_forces(const Model& model, const Particles& p, const CandidatePa
   return sums;
 }
 
-// Each batch's results added to the spheres at once: to both of a pair's spheres on one thread,
-// to the calling thread's on several (scatter_results.hpp).
-template <class Spheres = BothSpheres>
+// One thread: each batch's results added to the spheres at once.
 struct ScatterToSpheres {
   Particles& p;
   PackedSpheres& packed;
   std::vector<Vec3>& springs;
-  Spheres spheres{};
-  void results(const ContactBatch& b) const { scatter_results(b, p, packed, springs, spheres); }
+  void results(const ContactBatch& b) const { scatter_results(b, p, packed, springs); }
 };
 
-// Hands out, in order, the chunks of spheres (core/chunks.hpp) [next, end) whose forces and
-// torques are final. A row of the list holds partners j >= i only (neighbor/pair_list.hpp) and
-// the candidates are in row order, so once the loop has passed the candidates of the rows before
-// row i, the spheres before i get nothing more (on several threads, a thread's spheres get their
-// other terms before its rows, contact/threaded_forces.hpp). Each such chunk's sums are taken from
-// the packed ones (when in use) and the chunk given to `work` (if any) while its numbers are
-// still in the caches.
-//
-// On several threads (non-null `threaded`), a thread hands out so only those of its chunks that
-// no other thread reads (ThreadedForces::clean_chunk(); 6 of 10 at N = 10^4, nearly all at 10^5);
-// the others once every thread has evaluated its pairs (rest()).
+// Hands out, in order, the chunks of spheres (core/chunks.hpp) whose forces and torques are final.
+// A row of the list holds partners j >= i only (neighbor/pair_list.hpp) and the candidates are in
+// row order, so once the loop has passed the candidates of the rows before row i, the spheres
+// before i get nothing more. Each such chunk's sums are taken from the packed ones (when in use)
+// and the chunk given to `work` (if any) while its numbers are still in the caches.
 struct FinishedChunks {
   PackedSpheres& packed;
   Particles& p;
   const ChunkWork* work;
-  std::size_t next;
-  std::size_t end;
-  const ThreadedForces* threaded = nullptr;
+  std::size_t next = 0;
   // The spheres [0, final_spheres) are final.
   void up_to(std::size_t final_spheres) {
-    for (; next < end; ++next) {
+    for (;; ++next) {
       const std::size_t begin = next * chunk_size;
-      const std::size_t last = std::min(p.size(), begin + chunk_size);
-      if (last > final_spheres) return;
-      if (!threaded || threaded->clean_chunk(next)) finish(next, begin, last);
+      const std::size_t end = std::min(p.size(), begin + chunk_size);
+      if (begin >= p.size() || end > final_spheres) return;
+      if (packed.sums) packed.take_sums(p, begin, end);
+      if (work) (*work)(next, begin, end);
     }
-  }
-  // After every thread's pairs: the chunks [first, end) not handed out yet.
-  void rest(std::size_t first) {
-    for (std::size_t c = first; c < end; ++c) {
-      if (c < next && threaded->clean_chunk(c)) continue;
-      const std::size_t begin = c * chunk_size;
-      finish(c, begin, std::min(p.size(), begin + chunk_size));
-    }
-  }
-  void finish(std::size_t c, std::size_t begin, std::size_t last) {
-    if (packed.sums) packed.take_sums(p, begin, last);
-    if (work) (*work)(c, begin, last);
   }
 };
 
-// The candidates where the blocks of a list of `pairs` pairs start and end (the first one's is 0,
-// the last one's candidates.size()): every slots_per_block() slots and, when there are several
-// blocks, at every chunk's first row as well, so that each thread's rows are whole blocks
-// (contact/threaded_forces.hpp) whatever the number of threads.
-inline void find_block_bounds(const CandidatePairs& candidates, std::size_t pairs,
-                              std::size_t particles, std::vector<std::size_t>& bounds) {
-  const std::size_t per_block = slots_per_block(pairs);
-  const std::size_t blocks = std::max<std::size_t>(1, (pairs + per_block - 1) / per_block);
-  bounds.clear();
-  for (std::size_t b = 0; b < blocks; ++b) {
-    const std::uint32_t first_slot = static_cast<std::uint32_t>(b * per_block);
-    bounds.push_back(static_cast<std::size_t>(
-        std::lower_bound(candidates.slot.begin(), candidates.slot.end(), first_slot) -
-        candidates.slot.begin()));
-  }
-  if (blocks > 1) {
-    for (std::size_t c = 1; c < chunk_count(particles); ++c) {
-      const std::uint32_t first_row = static_cast<std::uint32_t>(c * chunk_size);
-      bounds.push_back(static_cast<std::size_t>(
-          std::lower_bound(candidates.owner.begin(), candidates.owner.end(), first_row) -
-          candidates.owner.begin()));
-    }
-    std::sort(bounds.begin(), bounds.end());
-    bounds.erase(std::unique(bounds.begin(), bounds.end()), bounds.end());
-  }
-  bounds.push_back(candidates.size());
-}
+// Several threads: thread t's results added or kept (contact/threaded_forces.hpp).
+struct AddOrKeep {
+  ThreadedForces& threaded;
+  int thread;
+  Particles& p;
+  PackedSpheres& packed;
+  std::vector<Vec3>& springs;
+  void results(const ContactBatch& b) const { threaded.add(thread, b, p, packed, springs); }
+};
 
 }  // namespace detail
 
@@ -239,14 +198,12 @@ inline bool force_loop_is_split(std::size_t listed_pairs) {
 // adds the affine flow L r_ij to each contact's relative velocity. A non-null `threaded` with
 // more than one thread spreads the blocks over its threads; the results are the same bit for bit.
 // A non-null `after_forces` is called for each chunk of spheres (core/chunks.hpp) as soon as its
-// forces and torques are final and no other thread reads its spheres (FinishedChunks), on the
-// thread that integrates it (the integrator's second half kick, so that it finds the chunk's
-// numbers in the caches); each chunk once.
+// forces and torques are final, on the thread that integrates it (the integrator's second half
+// kick, so that it finds the chunk's numbers in the caches); each chunk once, a thread's in order.
 //
-// The blocks and the batches within them are fixed by the slots, the chunks' first rows and the
-// touching pairs alone (the candidates are a subsequence of the slots): the sums of a batch are
-// grouped by lanes, so every sum is independent of which candidates were tested and of the
-// threads.
+// The blocks and the batches within them are fixed by the slots and the touching pairs alone
+// (the candidates are a subsequence of the slots): the sums of a batch are grouped by lanes, so
+// every sum is independent of which candidates were tested and of the threads.
 template <ContactModel Model>
 ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p,
                                 const PairList& list, const CandidatePairs& candidates,
@@ -262,6 +219,9 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
                           std::to_string(list.pairs()) + " listed pairs");
   }
   std::vector<Vec3>& springs = history.candidate_springs(candidates);
+  // The candidates of block b: [bounds[b], bounds[b + 1]).
+  const std::size_t per_block = detail::slots_per_block(list.pairs());
+  const std::size_t blocks = std::max<std::size_t>(1, (list.pairs() + per_block - 1) / per_block);
   // Thread-local storage reused across calls, used through references: inside the parallel loop
   // a thread-local name would mean the worker thread's own (empty) copy.
   thread_local std::vector<std::size_t> bounds_storage;
@@ -272,9 +232,14 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
   detail::PackedSpheres& packed = packed_storage;
   std::vector<detail::BatchSums>& block_sums = block_sums_storage;
   std::vector<std::size_t>& block_contacts = block_contacts_storage;
-  // The candidates of block b: [bounds[b], bounds[b + 1]).
-  detail::find_block_bounds(candidates, list.pairs(), p.size(), bounds);
-  const std::size_t blocks = bounds.size() - 1;
+  bounds.resize(blocks + 1);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::uint32_t first_slot = static_cast<std::uint32_t>(b * per_block);
+    bounds[b] = static_cast<std::size_t>(
+        std::lower_bound(candidates.slot.begin(), candidates.slot.end(), first_slot) -
+        candidates.slot.begin());
+  }
+  bounds[blocks] = candidates.size();
 
   const bool several = threaded && threaded->threads() > 1 && force_loop_is_split(list.pairs());
   block_sums.assign(blocks, {});
@@ -289,8 +254,8 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
       packed.leave_unpacked();
     }
     detail::clear_force_sums(packed, p);
-    const detail::ScatterToSpheres<> keep{p, packed, springs};
-    detail::FinishedChunks finished{packed, p, after_forces, 0, chunk_count(p.size())};
+    const detail::ScatterToSpheres keep{p, packed, springs};
+    detail::FinishedChunks finished{packed, p, after_forces};
     for (std::size_t b = 0; b < blocks; ++b) {
       block_sums[b] = detail::block_forces(model, p, candidates, shifts, packed, bounds[b],
                                            bounds[b + 1], springs, update_history, dt,
@@ -307,14 +272,10 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
     {
       // The team may be smaller than asked for; the work is shared out among those there are.
       const int team = omp_get_num_threads(), t = omp_get_thread_num();
-#pragma omp single
-      threaded->prepare(candidates, p.size(), bounds, team);
-      const std::size_t own_first = first_chunk(chunks, team, t);
-      const std::size_t own_last = first_chunk(chunks, team, t + 1);
       // Each thread packs and clears the chunks of spheres that it integrates (core/chunks.hpp),
-      // so that their cache lines stay in its core's caches (packed sums are zero already), and
-      // takes the springs of the pairs it evaluates again before any thread advances them.
-      for (std::size_t c = own_first; c < own_last; ++c) {
+      // so that their cache lines stay in its core's caches. (Packed sums are zero already.)
+      for (std::size_t c = first_chunk(chunks, team, t); c < first_chunk(chunks, team, t + 1);
+           ++c) {
         const std::size_t begin = c * chunk_size;
         const std::size_t end = std::min(p.size(), begin + chunk_size);
         if (packing) packed.pack_spheres(p, begin, end);
@@ -324,32 +285,28 @@ ContactSums compute_pair_forces(const Model& model, const Box& box, Particles& p
           p.torque[i].setZero();
         }
       }
-      threaded->take_springs(t, springs);
-#pragma omp barrier
-      // The first terms of the thread's spheres: the pairs of earlier threads' rows (their
-      // virial, energy and springs are the rows' threads' to keep).
-      const CandidatePairs& crossing = threaded->crossing(t);
-      if (!crossing.empty()) {
-        std::size_t counted_by_their_rows = 0;
-        detail::block_forces(model, p, crossing, shifts, packed, 0, crossing.size(),
-                             threaded->crossing_springs(t), update_history, dt, affine_gradient,
-                             counted_by_their_rows,
-                             detail::ScatterToSpheres<detail::PartnersOnly>{
-                                 p, packed, threaded->crossing_springs(t)});
-      }
-      const std::size_t own_end = std::min(p.size(), own_last * chunk_size);
-      const detail::ScatterToSpheres<detail::OwnRows> keep{p, packed, springs, {own_end}};
-      detail::FinishedChunks finished{packed, p, after_forces, own_first, own_last, threaded};
+#pragma omp single
+      threaded->prepare(candidates, p.size(), bounds, team);
+      const detail::AddOrKeep keep{*threaded, t, p, packed, springs};
       for (std::size_t b = threaded->first_block(t); b < threaded->first_block(t + 1); ++b) {
         block_sums[b] = detail::block_forces(model, p, candidates, shifts, packed, bounds[b],
                                              bounds[b + 1], springs, update_history, dt,
                                              affine_gradient, block_contacts[b], keep);
-        finished.up_to(bounds[b + 1] < candidates.size() ? candidates.owner[bounds[b + 1]]
-                                                         : p.size());
       }
-      finished.up_to(p.size());
 #pragma omp barrier
-      finished.rest(own_first);
+      // The results added at once are the first terms of their spheres' sums, the kept ones the
+      // rest.
+      const std::size_t own_begin = first_chunk(chunks, team, t) * chunk_size;
+      const std::size_t own_end = std::min(p.size(), first_chunk(chunks, team, t + 1) * chunk_size);
+      if (packed.sums) packed.take_sums(p, own_begin, own_end);
+      threaded->add_kept(t, p);
+      if (after_forces) {
+        for (std::size_t c = first_chunk(chunks, team, t); c < first_chunk(chunks, team, t + 1);
+             ++c) {
+          const std::size_t begin = c * chunk_size;
+          (*after_forces)(c, begin, std::min(p.size(), begin + chunk_size));
+        }
+      }
     }
   }
   detail::BatchSums total;

@@ -1,6 +1,5 @@
 // Stage 3 of the force loop (contact/pair_forces.hpp): adds each touching pair's force and
-// torques to its spheres (both, or on several threads the calling thread's), in lane order, and
-// stores its spring back.
+// torques to both spheres, in lane order, and stores its spring back.
 //
 // Two versions with the same results, bit for bit (tests/unit/pair_forces_test.cpp): scalar,
 // into the particles' force and torque; and AVX-512 (when the compiler targets it and the system
@@ -21,45 +20,24 @@
 
 namespace flowarrest::detail {
 
-// Which of a pair's spheres the scatter adds to: both (one thread), or, on several threads
-// (contact/threaded_forces.hpp), those of the calling thread: in the rows of its own spheres, the
-// owner and the partners before `end` (a row's partners past it are a later thread's); in the
-// pairs it evaluates again for a later thread's partners, the partners only.
-struct BothSpheres {
-  static constexpr bool owner = true;
-  bool partner(std::uint32_t) const { return true; }
-};
-struct OwnRows {
-  std::size_t end;
-  static constexpr bool owner = true;
-  bool partner(std::uint32_t j) const { return j < end; }
-};
-struct PartnersOnly {
-  static constexpr bool owner = false;
-  bool partner(std::uint32_t) const { return true; }
-};
-
-template <class Spheres = BothSpheres>
-void scatter_results_scalar(const ContactBatch& b, Particles& p, std::vector<Vec3>& springs,
-                            const Spheres& spheres = {}) {
+inline void scatter_results_scalar(const ContactBatch& b, Particles& p,
+                                   std::vector<Vec3>& springs) {
   for (std::size_t k = 0; k < b.size; ++k) {
     const std::uint32_t i = b.i[k], j = b.j[k];
-    const bool to_j = spheres.partner(j);
     const Vec3 f(b.fx[k], b.fy[k], b.fz[k]);
-    if constexpr (Spheres::owner) p.force[i] += f;
-    if (to_j) p.force[j] -= f;
+    p.force[i] += f;
+    p.force[j] -= f;
     const Vec3 t(b.tx[k], b.ty[k], b.tz[k]);
-    if constexpr (Spheres::owner) p.torque[i] += contact_torque(b.radius_i[k], t);
-    if (to_j) p.torque[j] += contact_torque(b.radius_j[k], t);
+    p.torque[i] += contact_torque(b.radius_i[k], t);
+    p.torque[j] += contact_torque(b.radius_j[k], t);
     springs[b.spring[k]] = Vec3(b.xix[k], b.xiy[k], b.xiz[k]);
   }
 }
 
 #ifdef FLOWARREST_AVX512_LANES
 FLOWARREST_AVX512_BEGIN
-template <class Spheres = BothSpheres>
-void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
-                            std::vector<Vec3>& springs, const Spheres& spheres = {}) {
+inline void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
+                                   std::vector<Vec3>& springs) {
   double* const sums = PackedSpheres::numbers(packed.force_torque);
   double* const spring = springs.data()->data();
   auto add_pair = [&](std::size_t k, __m256d f, __m256d t, __m256d xi) {
@@ -69,8 +47,8 @@ void scatter_results_avx512(const ContactBatch& b, PackedSpheres& packed,
     asm("" : "+v"(ti), "+v"(tj));
     // (F, T_i) added to i, (-F, T_j) to j: adding the negated force is the same IEEE operation
     // as subtracting it.
-    if constexpr (Spheres::owner) add_to_sums(sums + 8 * std::size_t(b.i[k]), f, ti);
-    if (spheres.partner(b.j[k])) add_to_sums(sums + 8 * std::size_t(b.j[k]), negated(f), tj);
+    add_to_sums(sums + 8 * std::size_t(b.i[k]), f, ti);
+    add_to_sums(sums + 8 * std::size_t(b.j[k]), negated(f), tj);
     // Three numbers: the masked lane is not written, so the neighbouring spring stays as it is.
     _mm256_mask_storeu_pd(spring + 3 * std::size_t(b.spring[k]), 0x7, xi);
   };
@@ -108,13 +86,12 @@ inline void clear_force_sums(const PackedSpheres& packed, Particles& p) {
   }
 }
 
-template <class Spheres = BothSpheres>
-void scatter_results(const ContactBatch& b, Particles& p, [[maybe_unused]] PackedSpheres& packed,
-                     std::vector<Vec3>& springs, const Spheres& spheres = {}) {
+inline void scatter_results(const ContactBatch& b, Particles& p,
+                            [[maybe_unused]] PackedSpheres& packed, std::vector<Vec3>& springs) {
 #ifdef FLOWARREST_AVX512_LANES
-  if (packed.sums) return scatter_results_avx512(b, packed, springs, spheres);
+  if (packed.sums) return scatter_results_avx512(b, packed, springs);
 #endif
-  scatter_results_scalar(b, p, springs, spheres);
+  scatter_results_scalar(b, p, springs);
 }
 
 }  // namespace flowarrest::detail

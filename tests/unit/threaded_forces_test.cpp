@@ -99,8 +99,7 @@ TEST(ThreadedForces, AnyThreadCountGivesTheOneThreadForcesBitwise) {
 
 // The force loop hands each chunk of spheres to `after_forces` once, when the chunk's forces and
 // torques are final (the step's second half-kick runs there, on the chunk's thread), on one
-// thread and on several, on the thread that integrates it; the forces are those of a loop without
-// it.
+// thread and on several, a thread's chunks in order; the forces are those of a loop without it.
 TEST(ThreadedForces, EachChunkIsHandedOnOnceWithItsFinalForces) {
   test::Random random(43);
   NeighborList neighbors(0.3, 0.05);
@@ -145,11 +144,8 @@ TEST(ThreadedForces, EachChunkIsHandedOnOnceWithItsFinalForces) {
           << "chunk " << c << ", " << threads << " threads";
     }
     EXPECT_EQ(s.particles.force, reference.particles.force) << threads << " threads";
-    for (int t = 0; t < threads; ++t) {
-      for (const std::size_t c : order[t]) {
-        EXPECT_GE(c, first_chunk(chunks, threads, t)) << "thread " << t << " of " << threads;
-        EXPECT_LT(c, first_chunk(chunks, threads, t + 1)) << "thread " << t << " of " << threads;
-      }
+    for (const std::vector<std::size_t>& o : order) {
+      EXPECT_TRUE(std::is_sorted(o.begin(), o.end())) << threads << " threads";
     }
     EXPECT_TRUE(std::any_of(reference.particles.force.begin(), reference.particles.force.end(),
                             [](const Vec3& f) { return f.norm() > 0; }));
