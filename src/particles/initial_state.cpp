@@ -76,7 +76,13 @@ InitialState random_gas(const GasSpec& spec) {
   for (std::size_t i = 0; i < spec.n; ++i) {
     bool placed = false;
     for (int attempt = 0; attempt < max_attempts && !placed; ++attempt) {
-      const Vec3 r(length * uniform01(rng), length * uniform01(rng), length * uniform01(rng));
+      // Drawn one by one, z first: the order in which a call's arguments are evaluated is the
+      // compiler's choice (GCC takes them last first, Clang first first), and the same seed must
+      // give the same gas with either. z first keeps the gases of the builds with GCC before.
+      const double z = length * uniform01(rng);
+      const double y = length * uniform01(rng);
+      const double x = length * uniform01(rng);
+      const Vec3 r(x, y, z);
       auto overlaps = [&](std::size_t j) {
         const double contact = 0.5 * (diameters[i] + particles.diameter[j]);
         return box.minimum_image(r - particles.position[j]).squaredNorm() < contact * contact;
