@@ -224,8 +224,10 @@ class ContactParity : public ::testing::Test {
     sim_ = std::make_unique<Simulation>(State{file.box, file.particles, 0}, spec_of(Model::law));
     sim_->setup();
     const State& s = sim_->state();
-    start_force_ = s.particles.force;
-    start_torque_ = s.particles.torque;
+    // In the dump's order now: the run below may sort the spheres in space (at a neighbour-list
+    // build), after which the particles' order is no longer that of these forces.
+    start_force_ = by_dump_order(s.particles, s.particles.force, start_);
+    start_torque_ = by_dump_order(s.particles, s.particles.torque, start_);
     start_pressure_ = lammps_order(sim_->contact_sums().virial / s.box.volume());
     start_contacts_ = sim_->contact_sums().contacts;
     start_sliding_ = contacts_at_coulomb_limit(*sim_);
@@ -290,11 +292,9 @@ TYPED_TEST(ContactParity, StepZeroForcesTorquesAndPressure) {
   const Particles& p = TestFixture::sim_->state().particles;
   ASSERT_EQ(TestFixture::start_.rows.size(), p.size());
   const lammps::Difference force =
-      lammps::compare(by_dump_order(p, TestFixture::start_force_, TestFixture::start_),
-                      TestFixture::start_.vectors("fx", "fy", "fz"));
-  const lammps::Difference torque =
-      lammps::compare(by_dump_order(p, TestFixture::start_torque_, TestFixture::start_),
-                      TestFixture::start_.vectors("tqx", "tqy", "tqz"));
+      lammps::compare(TestFixture::start_force_, TestFixture::start_.vectors("fx", "fy", "fz"));
+  const lammps::Difference torque = lammps::compare(
+      TestFixture::start_torque_, TestFixture::start_.vectors("tqx", "tqy", "tqz"));
   const lammps::TensorDifference pressure = lammps::compare_tensor(
       TestFixture::start_pressure_, pressure_from(TestFixture::values_, "pressure0"));
   const double lammps_contacts = TestFixture::values_.at("contacts0").at(0) / 2.0;
