@@ -10,6 +10,7 @@
 
 #include "core/chunks.hpp"
 #include "core/errors.hpp"
+#include "core/independent_iterations.hpp"
 
 namespace flowarrest {
 namespace {
@@ -312,17 +313,19 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, const VelocityS
   const double* const built = probe.built ? probe.built->data() : nullptr;
   const double* const chosen = probe.chosen ? probe.chosen->data() : nullptr;
   std::uint64_t list_bits = 0, candidate_bits = 0;
-#pragma GCC ivdep
+  FLOWARREST_IVDEP
   for (std::size_t i = begin; i < end; ++i) {
     Vec3 v = a.velocity[i];
     scale(v);
     v += (half / a.mass[i]) * a.force[i];
     a.velocity[i] = v;
     a.omega[i] += (half / a.inertia[i]) * a.torque[i];
-    a.position[i] = to_end(to_middle(a.position[i]) + dt * v);
+    // The probe takes the new position from r, not from the array: Clang 16 left a loop that
+    // read back what it had stored scalar.
+    const Vec3 r = to_end(to_middle(a.position[i]) + dt * v);
+    a.position[i] = r;
     if constexpr (Measure) {
-      take_displacements(after, a.position[i].x(), a.position[i].y(), a.position[i].z(), built,
-                         chosen, i, list_bits, candidate_bits);
+      take_displacements(after, r.x(), r.y(), r.z(), built, chosen, i, list_bits, candidate_bits);
     }
   }
   return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};
@@ -332,7 +335,7 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, const VelocityS
 // kick_and_drift()).
 void second_kick(const IntegrationArrays& a, const VelocityScaling& scale, double half,
                  std::size_t begin, std::size_t end) {
-#pragma GCC ivdep
+  FLOWARREST_IVDEP
   for (std::size_t i = begin; i < end; ++i) {
     Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
     scale(v);

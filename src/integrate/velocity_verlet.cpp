@@ -10,6 +10,7 @@
 
 #include "core/chunks.hpp"
 #include "core/errors.hpp"
+#include "core/independent_iterations.hpp"
 
 namespace flowarrest {
 
@@ -31,15 +32,17 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, double dt,
   const double* const built = probe.built ? probe.built->data() : nullptr;
   const double* const chosen = probe.chosen ? probe.chosen->data() : nullptr;
   std::uint64_t list_bits = 0, candidate_bits = 0;
-#pragma GCC ivdep
+  FLOWARREST_IVDEP
   for (std::size_t i = begin; i < end; ++i) {
     const Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
     a.velocity[i] = v;
-    a.position[i] += dt * v;
+    // The probe takes the new position from r, not from the array: Clang 16 left a loop that
+    // read back what it had stored scalar.
+    const Vec3 r = a.position[i] + dt * v;
+    a.position[i] = r;
     a.omega[i] += (half / a.inertia[i]) * a.torque[i];
     if constexpr (Measure) {
-      take_displacements(cell, a.position[i].x(), a.position[i].y(), a.position[i].z(), built,
-                         chosen, i, list_bits, candidate_bits);
+      take_displacements(cell, r.x(), r.y(), r.z(), built, chosen, i, list_bits, candidate_bits);
     }
   }
   return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};
@@ -47,7 +50,7 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, double dt,
 
 // The second half kick of the spheres [begin, end) (a function of its own, as kick_and_drift()).
 void second_kick(const IntegrationArrays& a, double half, std::size_t begin, std::size_t end) {
-#pragma GCC ivdep
+  FLOWARREST_IVDEP
   for (std::size_t i = begin; i < end; ++i) {
     a.velocity[i] += (half / a.mass[i]) * a.force[i];
     a.omega[i] += (half / a.inertia[i]) * a.torque[i];

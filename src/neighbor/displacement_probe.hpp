@@ -48,8 +48,8 @@ struct CellFrame {
 // A drift's running maxima of the squared displacements of its spheres at (x, y, z), sphere i,
 // from the probe's two references (`built`, `chosen`: the references' numbers). Kept as the bits
 // of the (non-negative) doubles, whose order as integers is theirs as numbers: an integer
-// maximum is one vector instruction, and the drifts' loops vectorise with it under `#pragma GCC
-// ivdep`, where a floating-point maximum (or `omp simd`) kept them scalar.
+// maximum is one vector instruction, and the drifts' loops vectorise with it under
+// FLOWARREST_IVDEP, where a floating-point maximum (or `omp simd`) kept them scalar.
 [[gnu::always_inline]] inline void take_displacements(const CellFrame& c, double x, double y,
                                                       double z, const double* built,
                                                       const double* chosen, std::size_t i,

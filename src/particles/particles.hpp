@@ -44,7 +44,7 @@ struct Particles {
 };
 
 // Raw pointers to the arrays the integrators update, for their per-sphere loops: through local
-// pointers (and `#pragma GCC ivdep`, the arrays being distinct) those loops vectorise, where with
+// pointers (and FLOWARREST_IVDEP, the arrays being distinct) those loops vectorise, where with
 // the vectors themselves the compiler must assume that a store may change a vector's data pointer.
 struct IntegrationArrays {
   explicit IntegrationArrays(Particles& p)
