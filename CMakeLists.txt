@@ -20,7 +20,7 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-# Threads within one run (run.threads): the compiler's OpenMP (GCC's libgomp).
+# Threads within one run (run.threads): the compiler's OpenMP (Clang's libomp, GCC's libgomp).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_compile_options(-Wall -Wextra -Wpedantic)

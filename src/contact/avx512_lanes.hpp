@@ -10,11 +10,16 @@
 
 // GCC 12's AVX-512 intrinsics pass an undefined vector as the unused source of unmasked
 // operations, which -Wmaybe-uninitialized reports where they are inlined (GCC bug 105593, fixed
-// in GCC 13). Files using them wrap their AVX-512 code in these.
+// in GCC 13). Files using them wrap their AVX-512 code in these. (Clang knows no such warning.)
+#if defined(__clang__)
+#define FLOWARREST_AVX512_BEGIN
+#define FLOWARREST_AVX512_END
+#else
 #define FLOWARREST_AVX512_BEGIN                                                              \
   _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wmaybe-uninitialized\"") \
       _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
 #define FLOWARREST_AVX512_END _Pragma("GCC diagnostic pop")
+#endif
 
 namespace flowarrest::detail {
 

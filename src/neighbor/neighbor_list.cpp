@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,14 +30,14 @@ std::array<double, 2> largest_displacements(const Box& box, const std::vector<Ve
   const double* const built = built_positions.data()->data();
   const double* const chosen = chosen_positions.data()->data();
   const CellFrame frame(box);
-  double list_sq = 0.0, candidate_sq = 0.0;
-#pragma omp simd reduction(max : list_sq, candidate_sq)
+  // The maxima as integers, as the drifts' probes take them: Clang vectorises no floating-point
+  // maximum, even under `omp simd`.
+  std::uint64_t list_bits = 0, candidate_bits = 0;
   for (std::size_t i = begin; i < end; ++i) {
-    const double x = r[3 * i], y = r[3 * i + 1], z = r[3 * i + 2];
-    list_sq = std::max(list_sq, squared_displacement(frame, x, y, z, built + 3 * i));
-    candidate_sq = std::max(candidate_sq, squared_displacement(frame, x, y, z, chosen + 3 * i));
+    take_displacements(frame, r[3 * i], r[3 * i + 1], r[3 * i + 2], built, chosen, i, list_bits,
+                       candidate_bits);
   }
-  return {list_sq, candidate_sq};
+  return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};
 }
 
 }  // namespace

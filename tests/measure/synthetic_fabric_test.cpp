@@ -63,9 +63,9 @@ struct Quantities {
   }
 };
 
-// Offsets into Quantities::flat().
+// Offsets into Quantities::flat() (26 and 27, the predictions, are read through the differences).
 constexpr int k_ac = 0, k_an = 6, k_at = 12, k_an_unweighted = 18, k_f0 = 24, k_mu = 25,
-              k_pred_mag = 26, k_pred_proj = 27, k_diff_mag = 28, k_diff_proj = 29;
+              k_diff_mag = 28, k_diff_proj = 29;
 
 Quantities quantities(const ContactNetwork& network) {
   const Box box = Box::cube(100.0);  // the volume cancels in every quantity here
