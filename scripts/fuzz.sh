@@ -3,7 +3,7 @@
 #
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     (default: 60 s for each of the six targets)
 #
-# Configures and builds build-fuzz (clang, -fsanitize=fuzzer,address,undefined), replays the inputs
+# Configures and builds build-fuzz (Clang 16, -fsanitize=fuzzer,address,undefined), replays the inputs
 # of past findings (fuzz/findings/<target>/: each must pass), then runs each target for SECONDS
 # on a copy of its seed corpus in fuzz/corpus/<target>/ (the committed corpus is never changed),
 # with -rss_limit_mb=2048 and -timeout=10, and prints per target the
@@ -41,7 +41,7 @@ started=$SECONDS
 
 echo "== configure and build $build"
 mkdir -p "$build"
-if ! CC=clang CXX=clang++ nice cmake -S "$root" -B "$build" -DFLOWARREST_FUZZ=ON \
+if ! CC=clang-16 CXX=clang++-16 nice cmake -S "$root" -B "$build" -DFLOWARREST_FUZZ=ON \
     -DFLOWARREST_TESTS=OFF -DFLOWARREST_BENCH=OFF -DFLOWARREST_NATIVE=OFF \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo >"$build/configure.log" 2>&1; then
   cat "$build/configure.log" >&2

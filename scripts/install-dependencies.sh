@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake clang-format
   clang-16 libomp-16-dev
-  clang libclang-rt-14-dev
+  libclang-rt-16-dev
   libeigen3-dev libfmt-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   openmpi-bin libopenmpi-dev
