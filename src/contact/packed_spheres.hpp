@@ -98,12 +98,17 @@ struct PackedSpheres {
   // evaluation while their cache lines are at hand (a pass of their own, after the loop had
   // moved them out of the first-level cache, cost some 2% of a step at N = 10^4).
   // Of the spheres [begin, end): the force loop takes each chunk's sums as soon as they are final.
+  // Through local pointers: with the vectors themselves the compiler must assume that a store
+  // may change a vector's data pointer, and reloads all three for every sphere.
   void take_sums(Particles& p, std::size_t begin, std::size_t end) {
+    Sums* const sums = force_torque.data();
+    Vec3* const force = p.force.data();
+    Vec3* const torque = p.torque.data();
     for (std::size_t i = begin; i < end; ++i) {
-      const double* const s = force_torque[i].v;
-      p.force[i] = Vec3(s[0], s[1], s[2]);
-      p.torque[i] = Vec3(s[4], s[5], s[6]);
-      force_torque[i] = Sums{};
+      const double* const s = sums[i].v;
+      force[i] = Vec3(s[0], s[1], s[2]);
+      torque[i] = Vec3(s[4], s[5], s[6]);
+      sums[i] = Sums{};
     }
   }
 };
