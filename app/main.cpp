@@ -10,12 +10,15 @@
 #include "demo_command.hpp"
 #include "ensemble_command.hpp"
 #include "plot_command.hpp"
+#include "run/summary.hpp"
 #include "run_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"flowarrest: stress-controlled simulations of frictional granular flow and arrest"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "flowarrest 0.1.0");
+  app.set_version_flag("--version",
+                       fmt::format("flowarrest {} ({})", flowarrest::flowarrest_version(),
+                                   flowarrest::flowarrest_build()));
   flowarrest::app::add_run_commands(app);
   flowarrest::app::add_ensemble_commands(app);
   flowarrest::app::add_plot_command(app);

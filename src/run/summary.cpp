@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "contact/avx2_lanes.hpp"
+#include "contact/avx512_lanes.hpp"
 #include "measure/net_strain_arrest.hpp"
 #include "measure/strain_rate.hpp"
 #include "run/checkpoint.hpp"
@@ -113,6 +115,24 @@ const char* flowarrest_version() {
   return FLOWARREST_VERSION;
 }
 
+#if defined(__clang__)
+#define FLOWARREST_COMPILER "Clang " __clang_version__
+#elif defined(__GNUC__)
+#define FLOWARREST_COMPILER "GCC " __VERSION__
+#else
+#define FLOWARREST_COMPILER "an unknown compiler"
+#endif
+
+const char* flowarrest_build() {
+#if defined(FLOWARREST_AVX512_LANES)
+  return FLOWARREST_COMPILER ", AVX-512 stages";
+#elif defined(FLOWARREST_AVX2_LANES)
+  return FLOWARREST_COMPILER ", AVX2 stages";
+#else
+  return FLOWARREST_COMPILER ", scalar stages";
+#endif
+}
+
 nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const TimeSeries& ts) {
   const RunConfig& c = protocol.config();
   const ArrestStatus& a = protocol.state().arrest;
@@ -120,6 +140,7 @@ nlohmann::json run_summary(const Protocol& protocol, StopReason reason, const Ti
   nlohmann::json j;
   j["program"] = "flowarrest";
   j["version"] = flowarrest_version();
+  j["build"] = flowarrest_build();
   j["checkpoint_format"] = checkpoint_format_version;
   j["status"] = reason == StopReason::interrupted ? "interrupted"
                 : reason == StopReason::failed    ? "failed"

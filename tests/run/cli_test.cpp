@@ -10,9 +10,11 @@
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 
+#include "run/summary.hpp"
 #include "run_test_helpers.hpp"
 
 namespace flowarrest {
@@ -182,6 +184,22 @@ TEST(Cli, SigtermCheckpointsAndResumeIsBitwise) {
     ASSERT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == test::file_bytes(dir / "cut/" + f)) << f << " differs";
   }
+}
+
+// `flowarrest --version` and every summary.json name the build (compiler and vector stages),
+// which decides a run's round-off and so its trajectory.
+TEST(Cli, VersionAndSummaryNameTheBuild) {
+  test::ScratchDir dir;
+  const std::string build = flowarrest_build();
+  EXPECT_TRUE(build.starts_with("Clang ") || build.starts_with("GCC ")) << build;
+  EXPECT_TRUE(build.ends_with(" stages")) << build;
+  const Outcome version = run(dir, "--version");
+  ASSERT_EQ(version.status, 0) << version.err;
+  EXPECT_NE(version.out.find("(" + build + ")"), std::string::npos) << version.out;
+  test::write_text(dir / "tiny.toml", "[system]\nn = 100\nseed = 1\n[run]\nt_max = 5\n");
+  const Outcome tiny = run(dir, "run " + dir / "tiny.toml" + " --out " + dir / "tiny -q");
+  ASSERT_EQ(tiny.status, 0) << tiny.err;
+  EXPECT_EQ(nlohmann::json::parse(test::file_bytes(dir / "tiny/summary.json"))["build"], build);
 }
 
 // run.threads reaches the engine, and a run on two threads writes the files of one thread, byte
