@@ -113,7 +113,8 @@ export OMP_NUM_THREADS=1
 # --- flowarrest programs ------------------------------------------------------------------------
 if (( build )); then
   log "building flowarrest_make_dense and flowarrest_bench (Release) in $build_dir"
-  cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DFLOWARREST_BENCH=ON >/dev/null
+  # The release preset's compiler and options, in whichever directory was asked for.
+  cmake -S "$repo" --preset release -B "$build_dir" -DFLOWARREST_BENCH=ON >/dev/null
   cmake --build "$build_dir" -j"$cores" --target flowarrest_make_dense flowarrest_bench >/dev/null
 fi
 make_dense="$build_dir/bench/flowarrest_make_dense"
