@@ -3,8 +3,8 @@
 # development machine two builds whose hot loops are the same instructions differed by 1-2 ns per
 # particle-step, the sign depending on the alignment of functions and loops (docs/performance.md,
 # "Cores of unequal speed ..."). Each commit is built several times, with functions and loops
-# aligned to each of the given boundaries (-falign-functions=K -falign-loops=K), with the compiler
-# that the commit's release preset names (CMakePresets.json), and every build
+# aligned to each of the given boundaries (-falign-functions=K -falign-loops=K), configured by
+# the commit's release preset (CMakePresets.json: its compiler), and every build
 # runs flowarrest_bench on the paper's workload (the stress-controlled cell at p_a = 1e-4,
 # tau_a/p_a = 0.351, from the compacted packing that bench/run_protocol_benchmark.sh makes),
 # builds and commits alternating, R rounds. Printed: each build's median, each commit's median
@@ -69,18 +69,11 @@ for side in a b; do
   rev=${revs[0]}
   [[ $side == b ]] && rev=${revs[1]}
   git -C "$repo" worktree add --detach -q "$work/$side" "$rev"
-  # The compiler that the commit's release preset names (none: CMake's default), so that each
-  # commit is built as `cmake --preset release` builds it.
-  compiler=$(/usr/bin/python3 -c '
-import json, sys
-presets = json.load(open(sys.argv[1]))["configurePresets"]
-release = [p for p in presets if p["name"] == "release"][0]
-print(release.get("cacheVariables", {}).get("CMAKE_CXX_COMPILER", ""))' "$work/$side/CMakePresets.json")
-  compiler_flag=()
-  [[ -n $compiler ]] && compiler_flag=(-DCMAKE_CXX_COMPILER="$compiler")
   for k in $aligns; do
-    log "building $rev (${compiler:-the default compiler}) with -falign-functions=$k -falign-loops=$k"
-    cmake -S "$work/$side" -B "$work/build-$side-$k" -DCMAKE_BUILD_TYPE=Release "${compiler_flag[@]}" \
+    log "building $rev (its release preset) with -falign-functions=$k -falign-loops=$k"
+    # The commit's release preset, so that each commit is built with the compiler and options
+    # that `cmake --preset release` gives it.
+    cmake -S "$work/$side" --preset release -B "$work/build-$side-$k" \
       -DCMAKE_CXX_FLAGS="-falign-functions=$k -falign-loops=$k" >/dev/null
     cmake --build "$work/build-$side-$k" -j2 --target flowarrest_bench >/dev/null
     builds+=("$side-$k")
