@@ -99,6 +99,7 @@ void bench(const Options& o) {
   sim.setup();
   const std::uint64_t builds_at_setup = sim.neighbors().builds();
   const std::uint64_t choices_at_setup = sim.neighbors().candidate_choices();
+  const std::uint64_t measurements_at_setup = sim.displacement_measurements();
 
   const auto start = std::chrono::steady_clock::now();
   sim.run(o.steps);
@@ -114,14 +115,17 @@ void bench(const Options& o) {
       "flowarrest_bench cell={} threads={} n={} steps={} phi={:.6f} contacts={} listed_pairs={} "
       "candidate_pairs={} candidate_choices={} seconds={:.6f} "
       "ns_per_particle_step={:.3f} neighbor_ns={:.3f} force_ns={:.3f} integrate_ns={:.3f} "
-      "other_ns={:.3f} neighbor_builds={} measure_ns={:.3f} measure_steps={:.3f} "
+      "other_ns={:.3f} neighbor_builds={} displacement_measurements={} measure_ns={:.3f} "
+      "measure_steps={:.3f} "
       "ke_per_particle={:.6e}\n",
       o.stress_control ? "stress-controlled" : "fixed", o.threads, n, o.steps, phi,
       sim.contact_sums().contacts, sim.neighbors().pairs().pairs(),
       sim.neighbors().candidates().size(), sim.neighbors().candidate_choices() - choices_at_setup,
       seconds, seconds * to_ns, t.seconds(Phase::neighbor) * to_ns, t.seconds(Phase::force) * to_ns,
       t.seconds(Phase::integrate) * to_ns, other * to_ns,
-      sim.neighbors().builds() - builds_at_setup, measurement * 1e9 / static_cast<double>(n),
+      sim.neighbors().builds() - builds_at_setup,
+      sim.displacement_measurements() - measurements_at_setup,
+      measurement * 1e9 / static_cast<double>(n),
       measurement * static_cast<double>(o.steps) / seconds,
       translational_kinetic_energy(sim.state().particles) / static_cast<double>(n));
 }

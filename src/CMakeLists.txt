@@ -5,6 +5,7 @@ add_library(flowarrest_engine
   particles/spatial_sort.cpp
   particles/state_checks.cpp
   neighbor/neighbor_list.cpp
+  neighbor/displacement_bounds.cpp
   neighbor/candidate_pairs.cpp
   contact/contact_history.cpp
   contact/threaded_forces.cpp

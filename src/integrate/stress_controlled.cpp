@@ -11,6 +11,7 @@
 #include "core/chunks.hpp"
 #include "core/errors.hpp"
 #include "core/independent_iterations.hpp"
+#include "neighbor/displacement_bounds.hpp"
 
 namespace flowarrest {
 namespace {
@@ -301,18 +302,19 @@ struct VelocityScaling {
   }
 };
 
-// The spheres' half kick and drift, [begin, end). With Measure, also the largest squared
-// displacements from the probe's references in the cell `after` the drift. A function of its
-// own, with everything as arguments, so that the loop vectorises (neighbor/displacement_probe.hpp).
-template <bool Measure>
-std::array<double, 2> kick_and_drift(const IntegrationArrays& a, const VelocityScaling& scale,
-                                     const AffineMap& to_middle, const AffineMap& to_end, double dt,
-                                     const DisplacementProbe& probe, const CellFrame& after,
-                                     std::size_t begin, std::size_t end) {
+// The spheres' half kick and drift, [begin, end). With Measure, also the largest squared speed
+// of the drift and (DriftMeasure::displacements) the largest squared displacements from the
+// probe's references in the cell `after` the drift. A function of its own, with everything as
+// arguments, so that the loop vectorises (neighbor/displacement_probe.hpp).
+template <DriftMeasure Measure>
+DriftMaxima kick_and_drift(const IntegrationArrays& a, const VelocityScaling& scale,
+                           const AffineMap& to_middle, const AffineMap& to_end, double dt,
+                           const DisplacementProbe& probe, const CellFrame& after,
+                           std::size_t begin, std::size_t end) {
   const double half = 0.5 * dt;
   const double* const built = probe.built ? probe.built->data() : nullptr;
   const double* const chosen = probe.chosen ? probe.chosen->data() : nullptr;
-  std::uint64_t list_bits = 0, candidate_bits = 0;
+  std::uint64_t list_bits = 0, candidate_bits = 0, speed_bits = 0;
   FLOWARREST_IVDEP
   for (std::size_t i = begin; i < end; ++i) {
     Vec3 v = a.velocity[i];
@@ -324,11 +326,13 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, const VelocityS
     // read back what it had stored scalar.
     const Vec3 r = to_end(to_middle(a.position[i]) + dt * v);
     a.position[i] = r;
-    if constexpr (Measure) {
+    if constexpr (Measure != DriftMeasure::nothing) take_speed(v.x(), v.y(), v.z(), speed_bits);
+    if constexpr (Measure == DriftMeasure::displacements) {
       take_displacements(after, r.x(), r.y(), r.z(), built, chosen, i, list_bits, candidate_bits);
     }
   }
-  return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};
+  return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits),
+          std::bit_cast<double>(speed_bits)};
 }
 
 // The second half kick and velocity scaling of the spheres [begin, end) (a function of its own, as
@@ -367,16 +371,26 @@ void StressControlledIntegrator::first_half(Box& box, Particles& p, const Mat3& 
   const double dt = dt_;
   const IntegrationArrays a(p);
   const CellFrame after(end);
-  if (probe) {
-    std::vector<std::array<double, 2>>& chunk_max = *probe->chunk_max;
+  // The drift's displacements dt v, added in the middle cell, are stretched by the second half
+  // of the cell's move by at most this (neighbor/displacement_bounds.hpp).
+  drift_stretch_ = spectral_norm_bound(end.h() * middle.h_inv());
+  if (probe && probe->measures_displacements()) {
     for_each_chunk(a.size, threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
-      chunk_max[c] =
-          kick_and_drift<true>(a, scale, to_middle, to_end, dt, *probe, after, begin, end);
+      const DriftMaxima m = kick_and_drift<DriftMeasure::displacements>(
+          a, scale, to_middle, to_end, dt, *probe, after, begin, end);
+      (*probe->chunk_max)[c] = {m.list_sq, m.candidate_sq};
+      if (probe->chunk_speed) (*probe->chunk_speed)[c] = m.speed_sq;
+    });
+  } else if (probe) {
+    for_each_chunk(a.size, threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
+      (*probe->chunk_speed)[c] = kick_and_drift<DriftMeasure::speeds>(a, scale, to_middle, to_end,
+                                                                      dt, *probe, after, begin, end)
+                                     .speed_sq;
     });
   } else {
     for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
-      kick_and_drift<false>(a, scale, to_middle, to_end, dt, DisplacementProbe{}, after, begin,
-                            end);
+      kick_and_drift<DriftMeasure::nothing>(a, scale, to_middle, to_end, dt, DisplacementProbe{},
+                                            after, begin, end);
     });
   }
   box = end;

@@ -94,9 +94,13 @@ class StressControlledIntegrator {
   // omega, drift of the spheres and of the cell. virial: the contact virial of the current forces.
   // The velocities must be those that setup(), restore() or the last second_half() left: their
   // kinetic tensor is reused, not recomputed. A probe (neighbor/displacement_probe.hpp) gets the
-  // spheres' displacements from its references, measured in the drift.
+  // drift's largest speed and, when it has references, the spheres' displacements from them.
   void first_half(Box& box, Particles& p, const Mat3& virial,
                   const DisplacementProbe* probe = nullptr);
+  // A bound on how much the last first_half()'s second half of the cell's move stretched the
+  // drift's displacements dt v (which are added in the cell halfway): the spectral norm of
+  // H_end H_middle^-1, bounded (neighbor/displacement_bounds.hpp).
+  double drift_stretch() const { return drift_stretch_; }
   // After the new forces (LAMMPS final_integrate): kick, velocity scaling, cell kick.
   void second_half(const Box& box, Particles& p, const Mat3& virial);
   // The same in two parts, for a caller that hands out the chunks of spheres (core/chunks.hpp):
@@ -187,6 +191,7 @@ class StressControlledIntegrator {
   double target_pressure_ = 0.0;
   Snapshot state_;  // everything that evolves, kept in the one record checkpoints store
   std::vector<std::array<double, 6>> kick_sums_;  // the second half's kinetic sums, per chunk
+  double drift_stretch_ = 1.0;                    // drift_stretch()
 };
 
 }  // namespace flowarrest

@@ -23,15 +23,15 @@ VelocityVerlet::VelocityVerlet(double dt) : dt_(dt) {
 namespace {
 
 // The half kick and drift of the spheres [begin, end); with Measure, also the largest squared
-// displacements from the probe's references (a function of its own, as in stress_controlled.cpp).
-template <bool Measure>
-std::array<double, 2> kick_and_drift(const IntegrationArrays& a, double dt,
-                                     const DisplacementProbe& probe, const CellFrame& cell,
-                                     std::size_t begin, std::size_t end) {
+// speed and (DriftMeasure::displacements) the largest squared displacements from the probe's
+// references (a function of its own, as in stress_controlled.cpp).
+template <DriftMeasure Measure>
+DriftMaxima kick_and_drift(const IntegrationArrays& a, double dt, const DisplacementProbe& probe,
+                           const CellFrame& cell, std::size_t begin, std::size_t end) {
   const double half = 0.5 * dt;
   const double* const built = probe.built ? probe.built->data() : nullptr;
   const double* const chosen = probe.chosen ? probe.chosen->data() : nullptr;
-  std::uint64_t list_bits = 0, candidate_bits = 0;
+  std::uint64_t list_bits = 0, candidate_bits = 0, speed_bits = 0;
   FLOWARREST_IVDEP
   for (std::size_t i = begin; i < end; ++i) {
     const Vec3 v = a.velocity[i] + (half / a.mass[i]) * a.force[i];
@@ -41,11 +41,13 @@ std::array<double, 2> kick_and_drift(const IntegrationArrays& a, double dt,
     const Vec3 r = a.position[i] + dt * v;
     a.position[i] = r;
     a.omega[i] += (half / a.inertia[i]) * a.torque[i];
-    if constexpr (Measure) {
+    if constexpr (Measure != DriftMeasure::nothing) take_speed(v.x(), v.y(), v.z(), speed_bits);
+    if constexpr (Measure == DriftMeasure::displacements) {
       take_displacements(cell, r.x(), r.y(), r.z(), built, chosen, i, list_bits, candidate_bits);
     }
   }
-  return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits)};
+  return {std::bit_cast<double>(list_bits), std::bit_cast<double>(candidate_bits),
+          std::bit_cast<double>(speed_bits)};
 }
 
 // The second half kick of the spheres [begin, end) (a function of its own, as kick_and_drift()).
@@ -64,14 +66,21 @@ void VelocityVerlet::first_half(const Box& box, Particles& p,
   const double dt = dt_;
   const IntegrationArrays a(p);
   const CellFrame cell(box);
-  if (probe) {
-    std::vector<std::array<double, 2>>& chunk_max = *probe->chunk_max;
+  if (probe && probe->measures_displacements()) {
     for_each_chunk(a.size, threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
-      chunk_max[c] = kick_and_drift<true>(a, dt, *probe, cell, begin, end);
+      const DriftMaxima m =
+          kick_and_drift<DriftMeasure::displacements>(a, dt, *probe, cell, begin, end);
+      (*probe->chunk_max)[c] = {m.list_sq, m.candidate_sq};
+      if (probe->chunk_speed) (*probe->chunk_speed)[c] = m.speed_sq;
+    });
+  } else if (probe) {
+    for_each_chunk(a.size, threads_, [&](std::size_t c, std::size_t begin, std::size_t end) {
+      (*probe->chunk_speed)[c] =
+          kick_and_drift<DriftMeasure::speeds>(a, dt, *probe, cell, begin, end).speed_sq;
     });
   } else {
     for_each_chunk(a.size, threads_, [&](std::size_t, std::size_t begin, std::size_t end) {
-      kick_and_drift<false>(a, dt, DisplacementProbe{}, cell, begin, end);
+      kick_and_drift<DriftMeasure::nothing>(a, dt, DisplacementProbe{}, cell, begin, end);
     });
   }
 }

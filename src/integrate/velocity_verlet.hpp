@@ -18,7 +18,8 @@ class VelocityVerlet {
   int threads() const { return threads_; }
 
   // Kick by dt/2, drift by dt in the (fixed) cell `box`; a probe (neighbor/displacement_probe.hpp)
-  // gets the spheres' displacements from its references, measured in the drift.
+  // gets the drift's largest speed and, when it has references, the spheres' displacements from
+  // them, measured in the drift.
   void first_half(const Box& box, Particles& p, const DisplacementProbe* probe = nullptr) const;
   void second_half(Particles& p) const;  // kick by dt/2 with the new forces
   // The same kick, chunk by chunk (core/chunks.hpp), for a caller that hands out the chunks; the

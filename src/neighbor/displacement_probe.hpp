@@ -62,14 +62,35 @@ struct CellFrame {
                std::bit_cast<std::uint64_t>(squared_displacement(c, x, y, z, chosen + 3 * i)));
 }
 
+// A drift's running maximum of its spheres' squared speeds |v|^2 (the velocity it moves them
+// with), kept as bits as take_displacements() keeps its maxima.
+[[gnu::always_inline]] inline void take_speed(double vx, double vy, double vz,
+                                              std::uint64_t& speed_bits) {
+  speed_bits = std::max(speed_bits, std::bit_cast<std::uint64_t>(vx * vx + vy * vy + vz * vz));
+}
+
 struct DisplacementProbe {
   // The two reference configurations, fractional, one position per sphere: the list's build and
-  // the candidates' choice.
+  // the candidates' choice. Null: the drift does not measure the displacements.
   const Vec3* built = nullptr;
   const Vec3* chosen = nullptr;
   // Filled by the drift, one entry per chunk of spheres (core/chunks.hpp): the largest |u|^2
-  // from each reference.
+  // from each reference (when the references are given).
   std::vector<std::array<double, 2>>* chunk_max = nullptr;
+  // Filled by the drift, one entry per chunk: the largest squared speed of the drift (required
+  // without references, optional with them). A bound on the displacements follows from it
+  // (neighbor/displacement_bounds.hpp) for a fraction of the cost of measuring them.
+  std::vector<double>* chunk_speed = nullptr;
+  bool measures_displacements() const { return built != nullptr; }
+};
+
+// What a drift measures: nothing (no probe), its speeds, or its speeds and displacements.
+enum class DriftMeasure { nothing, speeds, displacements };
+
+// What a drift with a probe returns for its chunk of spheres: the largest |u|^2 from the two
+// references (zero when not measured) and the largest |v|^2.
+struct DriftMaxima {
+  double list_sq = 0.0, candidate_sq = 0.0, speed_sq = 0.0;
 };
 
 }  // namespace flowarrest

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -219,20 +220,36 @@ void NeighborList::displacement_maxima(const Box& box, const Particles& particle
 
 NeighborList::Staleness NeighborList::staleness_from(
     const Box& box, const std::vector<std::array<double, 2>>& chunk_max) const {
-  const Mat3& h = box.h();
-  const double list_deformation = (h * built_h_inv_ - Mat3::Identity()).norm();
-  const double candidate_deformation = (h * chosen_h_inv_ - Mat3::Identity()).norm();
   double list_sq = 0.0, candidate_sq = 0.0;
   for (const auto& m : chunk_max) {
     list_sq = std::max(list_sq, m[0]);
     candidate_sq = std::max(candidate_sq, m[1]);
   }
+  return staleness_of(box, std::sqrt(list_sq), std::sqrt(candidate_sq));
+}
+
+NeighborList::Staleness NeighborList::staleness_of(const Box& box, double list_max,
+                                                   double candidate_max) const {
+  const Mat3& h = box.h();
+  const double list_deformation = (h * built_h_inv_ - Mat3::Identity()).norm();
+  const double candidate_deformation = (h * chosen_h_inv_ - Mat3::Identity()).norm();
   Staleness s;
-  s.list = 2.0 * std::sqrt(list_sq) + list_deformation * (max_contact_ + skin_) >= skin_;
-  s.candidates =
-      2.0 * std::sqrt(candidate_sq) + candidate_deformation * (max_contact_ + candidate_gap_) >=
-      candidate_gap_;
+  s.list = 2.0 * list_max + list_deformation * (max_contact_ + skin_) >= skin_;
+  s.candidates = 2.0 * candidate_max + candidate_deformation * (max_contact_ + candidate_gap_) >=
+                 candidate_gap_;
   return s;
+}
+
+bool NeighborList::surely_fresh(const Box& box, double list_bound, double candidate_bound) const {
+  // Widened by what the measured decision may round differently: the displacements' own
+  // round-off (a few ulps of the cell's extent) and their square roots.
+  const double extent =
+      box.origin().cwiseAbs().maxCoeff() + box.h().cwiseAbs().sum() + box.h().norm() + 1.0;
+  const double slack = 64.0 * DBL_EPSILON * extent;
+  const double widen = 1.0 + 1e-12;
+  const Staleness s =
+      staleness_of(box, list_bound * widen + slack, candidate_bound * widen + slack);
+  return !s.list && !s.candidates;
 }
 
 NeighborList::Snapshot NeighborList::snapshot() const {

@@ -71,6 +71,12 @@ class NeighborList {
   DisplacementProbe probe(std::vector<std::array<double, 2>>& chunk_max) const;
   Staleness staleness_from(const Box& box,
                            const std::vector<std::array<double, 2>>& chunk_max) const;
+  // The decision from the largest displacements (not squared) since the build and the choice.
+  Staleness staleness_of(const Box& box, double list_max, double candidate_max) const;
+  // Whether displacements of at most these bounds (neighbor/displacement_bounds.hpp) would leave
+  // the list and the candidates fresh, with room for the round-off of a measurement: then the
+  // measured decision is "fresh" too.
+  bool surely_fresh(const Box& box, double list_bound, double candidate_bound) const;
   bool needs_rebuild(const Box& box, const Particles& particles) const {
     return staleness(box, particles).list;
   }

@@ -1,9 +1,13 @@
 #include "run/simulation.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "core/chunks.hpp"
 #include "core/errors.hpp"
 #include "measure/energy.hpp"
 #include "particles/spatial_sort.hpp"
@@ -44,15 +48,39 @@ void Simulation::step() {
 }
 
 void Simulation::first_half() {
-  // The drift measures the displacements that decide the list's and the candidates' staleness
-  // (neighbor/displacement_probe.hpp), when there is a list to measure them from.
-  probed_ = neighbors_.has_references(state_.particles.size());
-  const DisplacementProbe probe = probed_ ? neighbors_.probe(probed_max_) : DisplacementProbe{};
+  // The drift measures what decides the list's and the candidates' staleness
+  // (neighbor/displacement_probe.hpp), when there is a list to measure it from: the
+  // displacements themselves, or only its largest speed while the bounds it gives
+  // (neighbor/displacement_bounds.hpp) are likely to prove both fresh, guessing that this drift's
+  // step is at most twice the last one's (a wrong guess costs a pass over the spheres).
+  const std::size_t n = state_.particles.size();
+  drift_measure_ = DriftMeasure::nothing;
+  DisplacementProbe probe;
+  if (neighbors_.has_references(n)) {
+    const double guess = 2.0 * bounds_.last_step();
+    const bool likely_fresh =
+        bounds_.known() &&
+        neighbors_.surely_fresh(state_.box, bounds_.list() + guess, bounds_.candidates() + guess);
+    drift_measure_ = likely_fresh ? DriftMeasure::speeds : DriftMeasure::displacements;
+    probe = neighbors_.probe(probed_max_);
+    if (likely_fresh) probe.built = probe.chosen = nullptr;
+    probed_speed_.assign(std::max<std::size_t>(1, chunk_count(n)), 0.0);
+    probe.chunk_speed = &probed_speed_;
+  }
+  const DisplacementProbe* const given = drift_measure_ == DriftMeasure::nothing ? nullptr : &probe;
+  const Box before = state_.box;
   if (cell_integrator_) {
-    cell_integrator_->first_half(state_.box, state_.particles, sums_.virial,
-                                 probed_ ? &probe : nullptr);
+    cell_integrator_->first_half(state_.box, state_.particles, sums_.virial, given);
   } else {
-    integrator_.first_half(state_.box, state_.particles, probed_ ? &probe : nullptr);
+    integrator_.first_half(state_.box, state_.particles, given);
+  }
+  if (drift_measure_ == DriftMeasure::nothing) return;
+  const double max_speed = std::sqrt(*std::max_element(probed_speed_.begin(), probed_speed_.end()));
+  const double stretch = cell_integrator_ ? cell_integrator_->drift_stretch() : 1.0;
+  if (drift_measure_ == DriftMeasure::speeds) {
+    bounds_.drifted(before, state_.box, stretch, spec_.dt, max_speed);
+  } else {
+    drift_step_ = DisplacementBounds::drift_step(state_.box, stretch, spec_.dt, max_speed);
   }
 }
 
@@ -103,6 +131,7 @@ void Simulation::restore(Internals in) {
                                       : "the cell is fixed in this simulation");
   }
   neighbors_.restore(std::move(in.neighbors), state_.box, state_.particles);
+  bounds_.forget();
   follow_the_force_loop_threads();
   history_.slots() = std::move(in.springs);
   history_.erase_non_candidates(neighbors_.candidates());
@@ -124,20 +153,50 @@ void Simulation::run(std::uint64_t steps) {
 void Simulation::deform(const Mat3& deformation) {
   const Vec3 origin = state_.box.origin();
   for (Vec3& r : state_.particles.position) r = origin + deformation * (r - origin);
+  bounds_.forget();
   state_.box = Box(deformation * state_.box.h(), origin);
 }
 
+namespace {
+
+// The largest displacements (not squared) since the build and the choice, of per-chunk maxima.
+std::array<double, 2> largest(const std::vector<std::array<double, 2>>& chunk_max) {
+  double list_sq = 0.0, candidate_sq = 0.0;
+  for (const auto& m : chunk_max) {
+    list_sq = std::max(list_sq, m[0]);
+    candidate_sq = std::max(candidate_sq, m[1]);
+  }
+  return {std::sqrt(list_sq), std::sqrt(candidate_sq)};
+}
+
+}  // namespace
+
 void Simulation::update_neighbors() {
-  const NeighborList::Staleness stale =
-      probed_ ? neighbors_.staleness_from(state_.box, probed_max_)
-              : neighbors_.staleness(state_.box, state_.particles, integrator_.threads());
-  probed_ = false;
+  NeighborList::Staleness stale;
+  if (drift_measure_ == DriftMeasure::nothing) {
+    stale = neighbors_.staleness(state_.box, state_.particles, integrator_.threads());
+    ++displacement_measurements_;
+  } else if (drift_measure_ == DriftMeasure::displacements ||
+             !neighbors_.surely_fresh(state_.box, bounds_.list(), bounds_.candidates())) {
+    // Measured in the drift, or now in a pass of their own: the bounds could not tell.
+    if (drift_measure_ == DriftMeasure::speeds) {
+      neighbors_.displacement_maxima(state_.box, state_.particles, integrator_.threads(),
+                                     probed_max_);
+      drift_step_ = bounds_.last_step();
+    }
+    stale = neighbors_.staleness_from(state_.box, probed_max_);
+    const std::array<double, 2> measured = largest(probed_max_);
+    bounds_.measured(measured[0], measured[1], drift_step_);
+    ++displacement_measurements_;
+  }
+  drift_measure_ = DriftMeasure::nothing;
   if (stale.list) {
     flip_cell();
     rebuild_neighbors();
   } else if (stale.candidates) {
     neighbors_.choose_candidates(state_.box, state_.particles, integrator_.threads());
     history_.erase_non_candidates(neighbors_.candidates(), integrator_.threads());
+    bounds_.chosen();
   }
 }
 
@@ -167,6 +226,7 @@ void Simulation::rebuild_neighbors() {
     sorted_once_ = true;
   }
   neighbors_.build(state_.box, state_.particles);
+  bounds_.built();
   history_.carry_over(neighbors_.previous_pairs(), neighbors_.pairs(), new_index_of_old);
   history_.erase_non_candidates(neighbors_.candidates());
   follow_the_force_loop_threads();  // only a new list changes the pairs' count

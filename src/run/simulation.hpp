@@ -14,6 +14,7 @@
 #include "core/phase_timer.hpp"
 #include "integrate/stress_controlled.hpp"
 #include "integrate/velocity_verlet.hpp"
+#include "neighbor/displacement_bounds.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
 
@@ -83,6 +84,9 @@ class Simulation {
     return spec_.affine_contact_velocity && cell_integrator_ ? &cell_integrator_->cell_velocity()
                                                              : nullptr;
   }
+  // Steps whose staleness check measured the displacements (in the drift or in a pass of its
+  // own); the others were decided by bounds (neighbor/displacement_bounds.hpp).
+  std::uint64_t displacement_measurements() const { return displacement_measurements_; }
   // Cell flips done so far (stress-controlled cell only).
   std::uint64_t flips() const { return flips_; }
   // Kinetic (translation and rotation) plus contact energy, plus the cell's energy when the cell
@@ -142,10 +146,15 @@ class Simulation {
   std::uint64_t last_sort_step_ = 0;
   bool sorted_once_ = false;
   std::uint64_t flips_ = 0;
-  // Whether the last first_half() measured the displacements for the staleness check, and what it
-  // measured (per chunk of spheres).
-  bool probed_ = false;
+  // What the last first_half()'s drift measured for the staleness check, and what it measured
+  // (per chunk of spheres): the largest squared displacements and speeds, and the drift's step.
+  DriftMeasure drift_measure_ = DriftMeasure::nothing;
   std::vector<std::array<double, 2>> probed_max_;
+  std::vector<double> probed_speed_;
+  double drift_step_ = 0.0;
+  // Bounds on the displacements between measurements (neighbor/displacement_bounds.hpp).
+  DisplacementBounds bounds_;
+  std::uint64_t displacement_measurements_ = 0;
 };
 
 }  // namespace flowarrest

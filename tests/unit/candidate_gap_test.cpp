@@ -2,7 +2,9 @@
 // give the same trajectory, bitwise, whatever the candidate gap, here while a stress-controlled
 // cell relaxes an overlapping packing, contacts break and form by the thousand and the spheres are
 // reordered in memory. (Pairs that jump out of the candidates while touching are tested in
-// pair_forces_test.cpp.)
+// pair_forces_test.cpp.) In the same run: the steps at which the simulation decides staleness by
+// bounds instead of measured displacements (neighbor/displacement_bounds.hpp) are steps at which
+// the measurement would have found nothing stale.
 #include <gtest/gtest.h>
 
 #include "run/simulation.hpp"
@@ -74,6 +76,41 @@ TEST(CandidateGap, TrajectoryDoesNotDependOnIt) {
   EXPECT_EQ(small.internals.sums.virial, all.internals.sums.virial);
   // The run did break contacts and move the spheres: the packing relaxed.
   EXPECT_GT(small.state.box.volume(), 1.03 * overlapping_packing().box.volume());
+}
+
+TEST(DisplacementBounds, TheSimulationSkipsOnlyMeasurementsThatWouldFindNothingStale) {
+  SimulationSpec spec;
+  spec.contact.mu_s = 0.3;
+  spec.sort_interval = 500;
+  State start = overlapping_packing();
+  spec.stress_control = StressControlSpec::lammps_nph_sphere(
+      StressControlSpec::paper_stress(1e-3, 3e-4), start.particles.size(), 10.0, 1.0, 0.01);
+  Simulation sim(std::move(start), spec);
+  sim.setup();
+  constexpr int steps = 1500;
+  int renewing_steps = 0;
+  for (int step = 0; step < steps; ++step) {
+    const std::uint64_t builds = sim.neighbors().builds();
+    const std::uint64_t choices = sim.neighbors().candidate_choices();
+    sim.step();
+    if (sim.neighbors().builds() != builds || sim.neighbors().candidate_choices() != choices) {
+      ++renewing_steps;
+      continue;
+    }
+    // Nothing renewed: the references are those the step's check used, the positions those it
+    // checked (the step moves the spheres only in its drift).
+    const NeighborList::Staleness stale =
+        sim.neighbors().staleness(sim.state().box, sim.state().particles);
+    ASSERT_FALSE(stale.list) << "step " << step;
+    ASSERT_FALSE(stale.candidates) << "step " << step;
+  }
+  EXPECT_GT(renewing_steps, 3);
+  // Once the packing has relaxed, the bounds decide most steps (some 40% are measured here, where
+  // the small gap has the candidates chosen again every few steps; 18 of 2000 steps in the
+  // paper's workload at N = 10^4, docs/performance.md).
+  const std::uint64_t before = sim.displacement_measurements();
+  sim.run(3000);
+  EXPECT_LT(sim.displacement_measurements() - before, 1800u);
 }
 
 }  // namespace

@@ -1,0 +1,60 @@
+#include "neighbor/displacement_bounds.hpp"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+
+namespace flowarrest {
+
+double spectral_norm_bound(const Mat3& m) {
+  const Mat3 a = m.cwiseAbs();
+  const double column = a.colwise().sum().maxCoeff();
+  const double row = a.rowwise().sum().maxCoeff();
+  // Rounded up: the products and the square root may each round down by half an ulp.
+  return std::sqrt(column * row) * (1.0 + 8.0 * DBL_EPSILON);
+}
+
+namespace {
+
+// A bound on the round-off a drift makes in one position of the cell `box`: the maps to the
+// middle and end cells and the added displacement round each coordinate some five times, by at
+// most half an ulp of the largest number involved. Positions lie within the cell's extent of its
+// origin plus the displacements (smaller than the skin); a generous multiple of the ulp of that
+// extent covers them.
+double position_round_off(const Box& box) {
+  const double extent =
+      box.origin().cwiseAbs().maxCoeff() + box.h().cwiseAbs().sum() + box.h().norm() + 1.0;
+  return 64.0 * DBL_EPSILON * extent;
+}
+
+}  // namespace
+
+void DisplacementBounds::measured(double list_max, double candidate_max, double step) {
+  known_ = true;
+  list_ = list_max;
+  candidates_ = candidate_max;
+  last_step_ = step;
+}
+
+void DisplacementBounds::built() {
+  // The references are the positions as they are, up to the round-off of taking their fractional
+  // coordinates, which each comparison covers (NeighborList::surely_fresh()).
+  known_ = true;
+  list_ = candidates_ = 0.0;
+}
+
+double DisplacementBounds::drift_step(const Box& after, double stretch, double dt,
+                                      double max_speed) {
+  return stretch * dt * max_speed * (1.0 + 8.0 * DBL_EPSILON) + position_round_off(after);
+}
+
+void DisplacementBounds::drifted(const Box& before, const Box& after, double stretch, double dt,
+                                 double max_speed) {
+  last_step_ = drift_step(after, stretch, dt, max_speed);
+  if (!known_) return;
+  const double growth = spectral_norm_bound(after.h() * before.h_inv());
+  list_ = (growth * list_ + last_step_) * (1.0 + 4.0 * DBL_EPSILON);
+  candidates_ = (growth * candidates_ + last_step_) * (1.0 + 4.0 * DBL_EPSILON);
+}
+
+}  // namespace flowarrest
