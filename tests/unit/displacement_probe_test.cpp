@@ -235,12 +235,16 @@ TEST(DisplacementBounds, SpectralNormBoundIsAnUpperBound) {
   test::Random random(5);
   for (int k = 0; k < 1000; ++k) {
     Mat3 m;
-    for (int a = 0; a < 3; ++a)
+    for (int a = 0; a < 3; ++a) {
       for (int b = 0; b < 3; ++b) m(a, b) = random.uniform(-1.0, 1.0);
-    if (k % 2 == 0) m = Mat3::Identity() + 1e-3 * m;  // a cell's step-to-step map
+    }
+    const bool near_identity = k % 2 == 0;  // a cell's step-to-step map
+    if (near_identity) m = Mat3::Identity() + 1e-3 * m;
     const double norm = Eigen::JacobiSVD<Mat3>(m).singularValues()(0);
     ASSERT_GE(spectral_norm_bound(m), norm) << m;
-    if (k % 2 == 0) EXPECT_LT(spectral_norm_bound(m), norm * (1.0 + 1e-2)) << m;
+    if (near_identity) {
+      EXPECT_LT(spectral_norm_bound(m), norm * (1.0 + 1e-2)) << m;
+    }
   }
 }
 
