@@ -26,6 +26,7 @@ set(flowarrest_fuzz_engine_sources
     particles/particles.cpp
     particles/state_checks.cpp
     integrate/stress_controlled.cpp
+    neighbor/displacement_bounds.cpp
     io/atomic_file.cpp
     io/config.cpp
     io/lammps_data.cpp

@@ -235,6 +235,9 @@ nlohmann::json run_performance(const Protocol& protocol) {
   perf["neighbor_builds"] = sim.neighbors().builds();
   // Of this invocation: checkpoints do not keep the candidates (neighbor/neighbor_list.hpp).
   perf["candidate_choices"] = sim.neighbors().candidate_choices();
+  // Of this invocation too: the steps whose staleness check measured the displacements, the
+  // others decided by bounds (neighbor/displacement_bounds.hpp).
+  perf["displacement_measurements"] = sim.displacement_measurements();
   perf["flips"] = sim.flips();
   return perf;
 }

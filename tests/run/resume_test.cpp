@@ -91,6 +91,8 @@ class Resume : public ::testing::Test {
     ASSERT_GT(cost["neighbor_builds"].get<int>(), 100);
     // Chosen at every build and between builds as the spheres move.
     ASSERT_GT(cost["candidate_choices"].get<int>(), cost["neighbor_builds"].get<int>());
+    // Most steps' staleness is decided by bounds, without measuring the displacements.
+    ASSERT_LT(cost["displacement_measurements"].get<int>(), cost["steps"].get<int>() / 2);
     reference_valid_ = true;
   }
   static void TearDownTestSuite() {
