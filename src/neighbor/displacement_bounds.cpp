@@ -14,20 +14,13 @@ double spectral_norm_bound(const Mat3& m) {
   return std::sqrt(column * row) * (1.0 + 8.0 * DBL_EPSILON);
 }
 
-namespace {
-
-// A bound on the round-off a drift makes in one position of the cell `box`: the maps to the
-// middle and end cells and the added displacement round each coordinate some five times, by at
-// most half an ulp of the largest number involved. Positions lie within the cell's extent of its
-// origin plus the displacements (smaller than the skin); a generous multiple of the ulp of that
-// extent covers them.
 double position_round_off(const Box& box) {
+  // Each coordinate is rounded some five times by at most half an ulp of the largest number
+  // involved.
   const double extent =
       box.origin().cwiseAbs().maxCoeff() + box.h().cwiseAbs().sum() + box.h().norm() + 1.0;
   return 64.0 * DBL_EPSILON * extent;
 }
-
-}  // namespace
 
 void DisplacementBounds::measured(double list_max, double candidate_max, double step) {
   known_ = true;

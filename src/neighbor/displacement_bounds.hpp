@@ -25,6 +25,11 @@ namespace flowarrest {
 // step-to-step map, which is the identity plus a strain of order dt).
 double spectral_norm_bound(const Mat3& m);
 
+// A bound on the round-off of one computation with a position in the cell `box` (a drift's maps
+// and added displacement, or a measured displacement): a generous multiple of the ulp of the
+// cell's extent, within which the positions lie (plus displacements smaller than the skin).
+double position_round_off(const Box& box);
+
 class DisplacementBounds {
  public:
   // Bounds on max |u| since the build and since the choice; meaningful only when known().

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -12,6 +11,7 @@
 
 #include "core/chunks.hpp"
 #include "core/errors.hpp"
+#include "neighbor/displacement_bounds.hpp"
 #include "neighbor/displacement_probe.hpp"
 
 namespace flowarrest {
@@ -218,14 +218,20 @@ void NeighborList::displacement_maxima(const Box& box, const Particles& particle
   });
 }
 
-NeighborList::Staleness NeighborList::staleness_from(
-    const Box& box, const std::vector<std::array<double, 2>>& chunk_max) const {
+std::array<double, 2> NeighborList::largest_of_chunks(
+    const std::vector<std::array<double, 2>>& chunk_max) {
   double list_sq = 0.0, candidate_sq = 0.0;
   for (const auto& m : chunk_max) {
     list_sq = std::max(list_sq, m[0]);
     candidate_sq = std::max(candidate_sq, m[1]);
   }
-  return staleness_of(box, std::sqrt(list_sq), std::sqrt(candidate_sq));
+  return {std::sqrt(list_sq), std::sqrt(candidate_sq)};
+}
+
+NeighborList::Staleness NeighborList::staleness_from(
+    const Box& box, const std::vector<std::array<double, 2>>& chunk_max) const {
+  const std::array<double, 2> largest = largest_of_chunks(chunk_max);
+  return staleness_of(box, largest[0], largest[1]);
 }
 
 NeighborList::Staleness NeighborList::staleness_of(const Box& box, double list_max,
@@ -242,10 +248,8 @@ NeighborList::Staleness NeighborList::staleness_of(const Box& box, double list_m
 
 bool NeighborList::surely_fresh(const Box& box, double list_bound, double candidate_bound) const {
   // Widened by what the measured decision may round differently: the displacements' own
-  // round-off (a few ulps of the cell's extent) and their square roots.
-  const double extent =
-      box.origin().cwiseAbs().maxCoeff() + box.h().cwiseAbs().sum() + box.h().norm() + 1.0;
-  const double slack = 64.0 * DBL_EPSILON * extent;
+  // round-off and their square roots.
+  const double slack = position_round_off(box);
   const double widen = 1.0 + 1e-12;
   const Staleness s =
       staleness_of(box, list_bound * widen + slack, candidate_bound * widen + slack);

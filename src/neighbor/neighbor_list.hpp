@@ -71,6 +71,10 @@ class NeighborList {
   DisplacementProbe probe(std::vector<std::array<double, 2>>& chunk_max) const;
   Staleness staleness_from(const Box& box,
                            const std::vector<std::array<double, 2>>& chunk_max) const;
+  // The largest displacements (not squared) since the build and since the choice, of a probe's
+  // per-chunk maxima.
+  static std::array<double, 2> largest_of_chunks(
+      const std::vector<std::array<double, 2>>& chunk_max);
   // The decision from the largest displacements (not squared) since the build and the choice.
   Staleness staleness_of(const Box& box, double list_max, double candidate_max) const;
   // Whether displacements of at most these bounds (neighbor/displacement_bounds.hpp) would leave

@@ -157,20 +157,6 @@ void Simulation::deform(const Mat3& deformation) {
   state_.box = Box(deformation * state_.box.h(), origin);
 }
 
-namespace {
-
-// The largest displacements (not squared) since the build and the choice, of per-chunk maxima.
-std::array<double, 2> largest(const std::vector<std::array<double, 2>>& chunk_max) {
-  double list_sq = 0.0, candidate_sq = 0.0;
-  for (const auto& m : chunk_max) {
-    list_sq = std::max(list_sq, m[0]);
-    candidate_sq = std::max(candidate_sq, m[1]);
-  }
-  return {std::sqrt(list_sq), std::sqrt(candidate_sq)};
-}
-
-}  // namespace
-
 void Simulation::update_neighbors() {
   NeighborList::Staleness stale;
   if (drift_measure_ == DriftMeasure::nothing) {
@@ -185,7 +171,7 @@ void Simulation::update_neighbors() {
       drift_step_ = bounds_.last_step();
     }
     stale = neighbors_.staleness_from(state_.box, probed_max_);
-    const std::array<double, 2> measured = largest(probed_max_);
+    const std::array<double, 2> measured = NeighborList::largest_of_chunks(probed_max_);
     bounds_.measured(measured[0], measured[1], drift_step_);
     ++displacement_measurements_;
   }
