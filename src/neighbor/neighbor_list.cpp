@@ -247,6 +247,8 @@ NeighborList::Staleness NeighborList::staleness_of(const Box& box, double list_m
 }
 
 bool NeighborList::surely_fresh(const Box& box, double list_bound, double candidate_bound) const {
+  // A bound that is not a number (velocities gone to NaN) proves nothing: measure.
+  if (!std::isfinite(list_bound) || !std::isfinite(candidate_bound)) return false;
   // Widened by what the measured decision may round differently: the displacements' own
   // round-off and their square roots.
   const double slack = position_round_off(box);
