@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "core/chunks.hpp"
@@ -229,6 +230,19 @@ TEST(DisplacementBounds, HoldInTheFixedCell) {
     // decide some 50 of the 400 steps.
     EXPECT_GT(check.steps_fresh_by_bounds, 25) << threads << " thread(s)";
   }
+}
+
+// Bounds that are not numbers (a blow-up's velocities) prove nothing; zero bounds prove the
+// fresh list fresh.
+TEST(DisplacementBounds, NotANumberProvesNothing) {
+  Moving s = moving_spheres();
+  NeighborList list(0.3, 0.005);
+  list.build(s.box, s.particles);
+  EXPECT_TRUE(list.surely_fresh(s.box, 0.0, 0.0));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(list.surely_fresh(s.box, nan, 0.0));
+  EXPECT_FALSE(list.surely_fresh(s.box, 0.0, nan));
+  EXPECT_FALSE(list.surely_fresh(s.box, std::numeric_limits<double>::infinity(), 0.0));
 }
 
 TEST(DisplacementBounds, SpectralNormBoundIsAnUpperBound) {
