@@ -22,11 +22,10 @@ double position_round_off(const Box& box) {
   return 64.0 * DBL_EPSILON * extent;
 }
 
-void DisplacementBounds::measured(double list_max, double candidate_max, double step) {
+void DisplacementBounds::measured(double list_max, double candidate_max) {
   known_ = true;
   list_ = list_max;
   candidates_ = candidate_max;
-  last_step_ = step;
 }
 
 void DisplacementBounds::built() {
@@ -36,14 +35,9 @@ void DisplacementBounds::built() {
   list_ = candidates_ = 0.0;
 }
 
-double DisplacementBounds::drift_step(const Box& after, double stretch, double dt,
-                                      double max_speed) {
-  return stretch * dt * max_speed * (1.0 + 8.0 * DBL_EPSILON) + position_round_off(after);
-}
-
 void DisplacementBounds::drifted(const Box& before, const Box& after, double stretch, double dt,
                                  double max_speed) {
-  last_step_ = drift_step(after, stretch, dt, max_speed);
+  last_step_ = stretch * dt * max_speed * (1.0 + 8.0 * DBL_EPSILON) + position_round_off(after);
   if (!known_) return;
   const double growth = spectral_norm_bound(after.h() * before.h_inv());
   list_ = (growth * list_ + last_step_) * (1.0 + 4.0 * DBL_EPSILON);

@@ -41,17 +41,15 @@ class DisplacementBounds {
 
   // Nothing is known (the state was changed other than by drifts: set up, deformed, restored).
   void forget() { known_ = false; }
-  // The displacements were measured: their maxima, and the step of the drift that led to them.
-  void measured(double list_max, double candidate_max, double step);
+  // The displacements were measured (after drifted()): their maxima replace the bounds.
+  void measured(double list_max, double candidate_max);
   // The list was built (both references are the present positions) or the candidates chosen.
   void built();
   void chosen() { candidates_ = 0.0; }
   // A drift from the cell `before` to `after` whose spheres moved by dt v with |v| <=
-  // `max_speed`, stretched by at most `stretch`.
+  // `max_speed`, stretched by at most `stretch`: its step is stretch dt max_speed plus the
+  // round-off of the positions in the cell `after`.
   void drifted(const Box& before, const Box& after, double stretch, double dt, double max_speed);
-  // The step of such a drift: stretch dt max_speed plus the round-off of the positions in the
-  // cell `after`.
-  static double drift_step(const Box& after, double stretch, double dt, double max_speed);
 
  private:
   bool known_ = false;

@@ -77,11 +77,9 @@ void Simulation::first_half() {
   if (drift_measure_ == DriftMeasure::nothing) return;
   const double max_speed = std::sqrt(*std::max_element(probed_speed_.begin(), probed_speed_.end()));
   const double stretch = cell_integrator_ ? cell_integrator_->drift_stretch() : 1.0;
-  if (drift_measure_ == DriftMeasure::speeds) {
-    bounds_.drifted(before, state_.box, stretch, spec_.dt, max_speed);
-  } else {
-    drift_step_ = DisplacementBounds::drift_step(state_.box, stretch, spec_.dt, max_speed);
-  }
+  // Also after a drift that measured: its step guesses the next one's, and the measurement
+  // replaces the bounds.
+  bounds_.drifted(before, state_.box, stretch, spec_.dt, max_speed);
 }
 
 ChunkWork Simulation::second_half_kicks() {
@@ -168,11 +166,10 @@ void Simulation::update_neighbors() {
     if (drift_measure_ == DriftMeasure::speeds) {
       neighbors_.displacement_maxima(state_.box, state_.particles, integrator_.threads(),
                                      probed_max_);
-      drift_step_ = bounds_.last_step();
     }
     stale = neighbors_.staleness_from(state_.box, probed_max_);
     const std::array<double, 2> measured = NeighborList::largest_of_chunks(probed_max_);
-    bounds_.measured(measured[0], measured[1], drift_step_);
+    bounds_.measured(measured[0], measured[1]);
     ++displacement_measurements_;
   }
   drift_measure_ = DriftMeasure::nothing;

@@ -151,7 +151,6 @@ class Simulation {
   DriftMeasure drift_measure_ = DriftMeasure::nothing;
   std::vector<std::array<double, 2>> probed_max_;
   std::vector<double> probed_speed_;
-  double drift_step_ = 0.0;
   // Bounds on the displacements between measurements (neighbor/displacement_bounds.hpp).
   DisplacementBounds bounds_;
   std::uint64_t displacement_measurements_ = 0;

@@ -59,19 +59,25 @@ struct Renewals {
   }
 };
 
+// The stress-controlled integrator for s, set up on `threads` threads: the internal stress near
+// zero (no contacts counted, `virial` zero), applied 1e-3 with shear, so the cell moves.
+StressControlledIntegrator deforming_cell(const Moving& s, const Mat3& virial, int threads) {
+  StressControlledIntegrator cell(
+      StressControlSpec::lammps_nph_sphere(StressControlSpec::paper_stress(1e-3, 4e-4),
+                                           s.particles.size(), 10.0, 1.0, 0.0),
+      0.02);
+  cell.set_threads(threads);
+  cell.setup(s.box, s.particles, virial);
+  return cell;
+}
+
 TEST(DisplacementProbe, TheDriftMeasuresWhatTheListsOwnPassMeasures) {
   for (const int threads : {1, 2}) {
     Moving s = moving_spheres();
     NeighborList list(0.3, 0.005);
     list.build(s.box, s.particles);
-    // Internal stress near zero (no contacts counted), applied 1e-3 with shear: the cell moves.
     const Mat3 virial = Mat3::Zero();
-    StressControlledIntegrator cell(
-        StressControlSpec::lammps_nph_sphere(StressControlSpec::paper_stress(1e-3, 4e-4),
-                                             s.particles.size(), 10.0, 1.0, 0.0),
-        0.02);
-    cell.set_threads(threads);
-    cell.setup(s.box, s.particles, virial);
+    StressControlledIntegrator cell = deforming_cell(s, virial, threads);
     std::vector<std::array<double, 2>> probed, passed;
     Renewals renewals;
     for (int step = 0; step < 400; ++step) {
@@ -165,12 +171,7 @@ TEST(DisplacementBounds, HoldInTheDeformingCell) {
     NeighborList list(0.3, 0.005);
     list.build(s.box, s.particles);
     const Mat3 virial = Mat3::Zero();
-    StressControlledIntegrator cell(
-        StressControlSpec::lammps_nph_sphere(StressControlSpec::paper_stress(1e-3, 4e-4),
-                                             s.particles.size(), 10.0, 1.0, 0.0),
-        0.02);
-    cell.set_threads(threads);
-    cell.setup(s.box, s.particles, virial);
+    StressControlledIntegrator cell = deforming_cell(s, virial, threads);
     DisplacementBounds bounds;
     bounds.built();
     BoundsCheck check;
